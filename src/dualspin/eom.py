@@ -1,0 +1,169 @@
+"""Full dimensional equations of motion (Eqs 7-11 as derived from the Lagrangian, Eq 4 + Eq 6).
+
+State ``y = (omega_x, omega_y, omega_z, omega_s, alpha, alpha_dot)`` in platform axes, with
+``omega_s`` the rotor rate relative to the platform. With D = Ix - Iz, s = sin(alpha),
+c = cos(alpha) the system angular momentum about the mass centre is (platform axes)
+
+    H = J(alpha) omega + I_r (omega_s + omega_z) k + Iy alpha_dot j,
+    J = [[A - D s^2, 0, -D s c], [0, A, 0], [-D s c, 0, C + D s^2]],
+
+and Lagrange's equations for the quasi-coordinates omega, the rotor angle and alpha are
+
+    dH/dt + omega x H = 0                                           (Eqs 7-9)
+    I_r (omega_s' + omega_z') = T~                                  (Eq 10)
+    Iy (alpha'' + omega_y') + K_y alpha + D (wx c - wz s)(wx s + wz c) = 0   (Eq 11)
+
+i.e. M(q) qdd = f(q, qd, T~) with qdd = (omega_x', omega_y', omega_z', omega_s', alpha'').
+The printed Eqs 8 and 9 differ from this in three terms (see ``results/derivation``).
+:mod:`dualspin.derivation` derives the same equations symbolically; the tests tie both.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from dualspin.parameters import Case
+
+
+class Params(NamedTuple):
+    """Numbers the right-hand side needs, in SI units."""
+
+    A: float
+    C: float
+    I_r: float
+    K_y: float
+    Ix: float
+    Iy: float
+    Iz: float
+    T: float  # rotor torque T~ of Eq 10
+
+    @classmethod
+    def of(cls, case: Case) -> Params:
+        return cls(case.A, case.C, case.I_r, case.K_y, case.Ix, case.Iy, case.Iz,
+                   case.rotor_torque)
+
+
+def initial_state(case: Case) -> np.ndarray:
+    """(omega_x, omega_y, omega_z, omega_s, alpha, alpha_dot) at t = 0."""
+    return np.array([*case.omega0, case.omega_s0, case.alpha0, case.alpha_dot0], dtype=float)
+
+
+def mass_matrix(y, p: Params) -> np.ndarray:
+    """M(q) of M qdd = f, rows (x, y, z, rotor, alpha), columns (wx', wy', wz', ws', alpha'')."""
+    D = p.Ix - p.Iz
+    s, c = math.sin(y[4]), math.cos(y[4])
+    jxx, jzz, jxz = p.A - D * s * s, p.C + D * s * s, -D * s * c
+    return np.array(
+        [
+            [jxx, 0.0, jxz, 0.0, 0.0],
+            [0.0, p.A, 0.0, 0.0, p.Iy],
+            [jxz, 0.0, jzz + p.I_r, p.I_r, 0.0],
+            [0.0, 0.0, p.I_r, p.I_r, 0.0],
+            [0.0, p.Iy, 0.0, 0.0, p.Iy],
+        ]
+    )
+
+
+def forcing(y, p: Params) -> np.ndarray:
+    """f(q, qd, T~) of M qdd = f (same row order as :func:`mass_matrix`)."""
+    wx, wy, wz, ws, a, ad = (float(v) for v in y[:6])
+    D = p.Ix - p.Iz
+    s, c = math.sin(a), math.cos(a)
+    s2, c2 = 2.0 * s * c, c * c - s * s
+    jxx, jzz, jxz = p.A - D * s * s, p.C + D * s * s, -D * s * c
+    hx = jxx * wx + jxz * wz
+    hy = p.A * wy + p.Iy * ad
+    hz = jxz * wx + jzz * wz + p.I_r * (ws + wz)
+    # (dJ/dt) omega, with dJ/dalpha = D [[-sin2a, 0, -cos2a], [0, 0, 0], [-cos2a, 0, sin2a]]
+    jdot_x = ad * D * (-s2 * wx - c2 * wz)
+    jdot_z = ad * D * (-c2 * wx + s2 * wz)
+    return np.array(
+        [
+            -jdot_x - (wy * hz - wz * hy),
+            -(wz * hx - wx * hz),
+            -jdot_z - (wx * hy - wy * hx),
+            p.T,
+            -p.K_y * a - D * (wx * c - wz * s) * (wx * s + wz * c),
+        ]
+    )
+
+
+def rhs_core(y, A, C, Ir, Ky, Ix, Iy, Iz, T, out):
+    """Closed-form solution of M qdd = f written into ``out`` (plain floats; numba-able).
+
+    ``y`` may carry a quaternion (x, y, z, w; platform -> inertial) in y[6:10]; its
+    kinematics q' = q (x) (omega, 0) / 2 are then filled in too.
+    """
+    wx, wy, wz, ws, a, ad = y[0], y[1], y[2], y[3], y[4], y[5]
+    D = Ix - Iz
+    s = math.sin(a)
+    c = math.cos(a)
+    s2 = 2.0 * s * c
+    c2 = c * c - s * s
+    jxx = A - D * s * s
+    jzz = C + D * s * s
+    jxz = -D * s * c
+    hx = jxx * wx + jxz * wz
+    hy = A * wy + Iy * ad
+    hz = jxz * wx + jzz * wz + Ir * (ws + wz)
+    fx = -ad * D * (-s2 * wx - c2 * wz) - (wy * hz - wz * hy)
+    fy = -(wz * hx - wx * hz)
+    fz = -ad * D * (-c2 * wx + s2 * wz) - (wx * hy - wy * hx) - T
+    fa = -Ky * a - D * (wx * c - wz * s) * (wx * s + wz * c)
+    det = jxx * jzz - jxz * jxz
+    dwx = (jzz * fx - jxz * fz) / det
+    dwz = (jxx * fz - jxz * fx) / det
+    dwy = (fy - fa) / (A - Iy)
+    out[0] = dwx
+    out[1] = dwy
+    out[2] = dwz
+    out[3] = T / Ir - dwz
+    out[4] = ad
+    out[5] = fa / Iy - dwy
+    if y.shape[0] >= 10:
+        qx, qy, qz, qw = y[6], y[7], y[8], y[9]
+        out[6] = 0.5 * (qw * wx + qy * wz - qz * wy)
+        out[7] = 0.5 * (qw * wy + qz * wx - qx * wz)
+        out[8] = 0.5 * (qw * wz + qx * wy - qy * wx)
+        out[9] = -0.5 * (qx * wx + qy * wy + qz * wz)
+
+
+def rhs(t, y, p: Params):
+    """dy/dt of the full equations (plain Python; the baseline right-hand side)."""
+    out = np.empty_like(y, dtype=float)
+    rhs_core(y, *p, out)
+    return out
+
+
+def angular_momentum(y, p: Params) -> np.ndarray:
+    """System angular momentum H in platform axes, (3, ...) broadcast over states (3, N)."""
+    wx, wy, wz, ws, a, ad = (np.asarray(y[i], dtype=float) for i in range(6))
+    D = p.Ix - p.Iz
+    s, c = np.sin(a), np.cos(a)
+    jxx, jzz, jxz = p.A - D * s * s, p.C + D * s * s, -D * s * c
+    return np.stack(
+        [jxx * wx + jxz * wz, p.A * wy + p.Iy * ad, jxz * wx + jzz * wz + p.I_r * (ws + wz)]
+    )
+
+
+def energy(y, p: Params):
+    """Total mechanical energy T + V (Eq 4 + Eq 6) [J], broadcast over states (6, N)."""
+    wx, wy, wz, ws, a, ad = (np.asarray(y[i], dtype=float) for i in range(6))
+    D = p.Ix - p.Iz
+    s, c = np.sin(a), np.cos(a)
+    jxx, jzz, jxz = p.A - D * s * s, p.C + D * s * s, -D * s * c
+    kin = 0.5 * (jxx * wx**2 + 2 * jxz * wx * wz + jzz * wz**2 + p.A * wy**2)
+    kin = kin + 0.5 * p.I_r * (ws + wz) ** 2 + p.Iy * wy * ad + 0.5 * p.Iy * ad**2
+    return kin + 0.5 * p.K_y * a**2
+
+
+def quat_rotate(q, v):
+    """Rotate platform-axis vectors v (3, N) into inertial axes by quaternions q (4, N) xyzw."""
+    qv = np.asarray(q[:3], dtype=float)
+    qw = np.asarray(q[3], dtype=float)
+    v = np.asarray(v, dtype=float)
+    t = 2.0 * np.cross(qv, v, axis=0)
+    return v + qw * t + np.cross(qv, t, axis=0)

@@ -1,0 +1,25 @@
+"""Typed errors: every bad input names the parameter and the reason."""
+
+
+class DualspinError(Exception):
+    """Base class of all errors raised on purpose by dualspin."""
+
+
+class ParameterError(DualspinError, ValueError):
+    """A case or option value is missing, mistyped or out of range.
+
+    ``key`` is the dotted path of the offending parameter (``tip.inertia[1]``).
+    """
+
+    def __init__(self, key: str, reason: str):
+        self.key = key
+        self.reason = reason
+        super().__init__(f"{key}: {reason}")
+
+
+class SingularParameterError(DualspinError, ValueError):
+    """The KBM solution is singular (a resonance or a zero denominator) at this case."""
+
+
+class ValidationFailed(DualspinError):
+    """A numerical check (convergence, invariant drift, agreement) failed its bound."""

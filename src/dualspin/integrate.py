@@ -1,0 +1,114 @@
+"""Numerical integration of the full equations: the reference truth for everything else."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from scipy.integrate import solve_ivp
+
+from dualspin import eom
+from dualspin.errors import DualspinError, ParameterError
+from dualspin.parameters import Case
+from dualspin.scaling import omega_z_prime, to_barred
+
+METHODS = ("DOP853", "RK45", "Radau", "LSODA", "BDF")
+COLUMNS = (
+    "t", "tau", "omega_x", "omega_y", "omega_z", "omega_s", "alpha", "alpha_dot",
+    "wx_bar", "wy_bar", "wz_bar", "alpha_bar", "H_norm", "energy",
+)
+QUAT_COLUMNS = ("q_x", "q_y", "q_z", "q_w")
+
+
+@dataclass(frozen=True)
+class Integrator:
+    """solve_ivp settings."""
+
+    method: str = "DOP853"
+    rtol: float = 1e-10
+    atol: float = 1e-12
+
+    def __post_init__(self):
+        if self.method not in METHODS:
+            raise ParameterError("integrator.method", f"must be one of {METHODS}, got "
+                                 f"{self.method!r}")
+        for key in ("rtol", "atol"):
+            v = getattr(self, key)
+            if isinstance(v, bool) or not isinstance(v, int | float) or not 0 < v < 1:
+                raise ParameterError(f"integrator.{key}", f"must be a number in (0, 1), got {v!r}")
+
+
+def time_grid(t_end: float, dt: float, key: str = "t_end") -> np.ndarray:
+    """t = 0, dt, ..., t_end inclusive; t_end must be a whole number of steps."""
+    for k, v in ((key, t_end), ("dt", dt)):
+        if isinstance(v, bool) or not isinstance(v, int | float) or not np.isfinite(v) or v <= 0:
+            raise ParameterError(k, f"must be a finite number > 0, got {v!r}")
+    n = t_end / dt
+    steps = round(n)
+    if steps < 1 or abs(n - steps) > 1e-6 * max(1.0, n):
+        raise ParameterError(key, f"{t_end} is not a whole number of steps dt = {dt}")
+    return np.linspace(0.0, steps * dt, steps + 1)
+
+
+def integrate_state(case: Case, t_eval, integrator: Integrator = Integrator(),
+                    attitude: bool = False) -> np.ndarray:
+    """States at the times ``t_eval`` (6 or 10 rows, see :mod:`dualspin.eom`)."""
+    t_eval = np.asarray(t_eval, dtype=float)
+    y0 = eom.initial_state(case)
+    if attitude:
+        y0 = np.concatenate([y0, [0.0, 0.0, 0.0, 1.0]])
+    p = eom.Params.of(case)
+    sol = solve_ivp(
+        eom.rhs, (float(t_eval[0]), float(t_eval[-1])), y0, method=integrator.method,
+        t_eval=t_eval, rtol=integrator.rtol, atol=integrator.atol, args=(p,),
+    )
+    if not sol.success:
+        raise DualspinError(f"integration failed ({integrator.method}): {sol.message}")
+    y = sol.y
+    if attitude:
+        y[6:10] /= np.linalg.norm(y[6:10], axis=0)
+    return y
+
+
+def trajectory_table(case: Case, t, y) -> pd.DataFrame:
+    """Tidy table of a trajectory: SI states, Eq 14 barred states and the invariants."""
+    p = eom.Params.of(case)
+    tau, yb = to_barred(case, t, y[:6])
+    H = eom.angular_momentum(y, p)
+    data = {
+        "t": t, "tau": tau,
+        "omega_x": y[0], "omega_y": y[1], "omega_z": y[2], "omega_s": y[3],
+        "alpha": y[4], "alpha_dot": y[5],
+        "wx_bar": yb[0], "wy_bar": yb[1], "wz_bar": yb[2], "alpha_bar": yb[4],
+        "H_norm": np.sqrt(np.sum(H**2, axis=0)), "energy": eom.energy(y, p),
+    }
+    if y.shape[0] >= 10:
+        data.update(dict(zip(QUAT_COLUMNS, y[6:10], strict=True)))
+    return pd.DataFrame(data)
+
+
+def simulate(case: Case, t_end: float, dt: float, integrator: Integrator = Integrator(),
+             attitude: bool = False) -> pd.DataFrame:
+    """Integrate a case on t = 0, dt, ..., t_end [s] and return the trajectory table."""
+    t = time_grid(t_end, dt)
+    return trajectory_table(case, t, integrate_state(case, t, integrator, attitude))
+
+
+def simulate_tau(case: Case, tau_end: float, dtau: float, integrator: Integrator = Integrator(),
+                 attitude: bool = False) -> pd.DataFrame:
+    """As :func:`simulate`, on the nondimensional grid tau = 0, dtau, ..., tau_end."""
+    tau = time_grid(tau_end, dtau, key="tau_end")
+    t = tau / omega_z_prime(case)
+    df = trajectory_table(case, t, integrate_state(case, t, integrator, attitude))
+    df["tau"] = tau  # exact grid values, free of the t -> tau round trip
+    return df
+
+
+def invariant_drift(df: pd.DataFrame) -> dict[str, float]:
+    """Max relative drift of |H| and T + V from their initial values."""
+    out = {}
+    for col in ("H_norm", "energy"):
+        v = df[col].to_numpy()
+        out[col] = float(np.max(np.abs(v - v[0])) / abs(v[0]))
+    return out

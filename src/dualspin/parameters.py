@@ -1,0 +1,226 @@
+"""A case: the spacecraft, its tip mass, the initial state and the scaling parameter.
+
+A case is a YAML file of this shape (SI units):
+
+.. code-block:: yaml
+
+    spacecraft: {A: 600.0, C: 1000.0, I_r: 200.0, K_y: 523.0, L: 1.5}  # kg m^2, N m/rad, m
+    tip:
+      inertia: [26.5, 21.2, 21.2]     # Ix, Iy, Iz about the tip's centre of mass, kg m^2
+      # or instead: shape: {k1: 0.0, k2: -0.25, mass: 20.0, density: 100.0, model: box}
+    initial: {omega: [0.1, 0.0, 0.15], omega_s: 50.0, alpha: 0.1, alpha_dot: 0.0}  # rad/s, rad
+    epsilon: 0.01
+    rotor_torque: 0.0                 # N m, the T~ of Eq 10
+
+``A`` and ``C`` are the satellite's principal inertias [Is] = diag(A, A, C) including the
+tip (undeformed) but not the rotor about its spin axis (Eq 4); ``I_r`` is the rotor's
+axial inertia; ``K_y = JG/L`` the torsional stiffness (Eq 6); ``L`` the beam length (it
+does not enter the equations of motion: the beam is massless and Eq 6 is exact).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import yaml
+
+from dualspin.errors import ParameterError
+from dualspin.shapes import SHAPE_MODELS, shape_k, tip_inertia, triangle_violations
+
+_TOP = {"name", "spacecraft", "tip", "initial", "epsilon", "rotor_torque"}
+_SPACECRAFT = ("A", "C", "I_r", "K_y", "L")
+_SHAPE = {"k1", "k2", "mass", "density", "model"}
+_INITIAL = {"omega", "omega_s", "alpha", "alpha_dot"}
+
+
+def _number(value, key: str, positive: bool = False, nonneg: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ParameterError(key, f"must be a number, got {type(value).__name__} {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ParameterError(key, f"must be finite, got {v}")
+    if positive and not v > 0:
+        raise ParameterError(key, f"must be > 0, got {v}")
+    if nonneg and v < 0:
+        raise ParameterError(key, f"must be >= 0, got {v}")
+    return v
+
+
+def _mapping(value, key: str, allowed: set[str], required: set[str]) -> dict:
+    if not isinstance(value, dict):
+        raise ParameterError(key, f"must be a mapping, got {type(value).__name__}")
+    unknown = sorted(set(map(str, value)) - allowed)
+    if unknown:
+        raise ParameterError(f"{key}.{unknown[0]}", f"unknown key (allowed: {sorted(allowed)})")
+    missing = sorted(required - set(value))
+    if missing:
+        raise ParameterError(f"{key}.{missing[0]}", "missing required key")
+    return value
+
+
+def _vector3(value, key: str, positive: bool = False) -> tuple[float, float, float]:
+    if not isinstance(value, list | tuple) or len(value) != 3:
+        raise ParameterError(key, f"must be a list of 3 numbers, got {value!r}")
+    return tuple(_number(v, f"{key}[{i}]", positive=positive) for i, v in enumerate(value))
+
+
+@dataclass(frozen=True)
+class TipShape:
+    """Shape description of the tip mass (Eq 61 plus mass, density and a shape model)."""
+
+    k1: float
+    k2: float
+    mass: float
+    density: float
+    model: str = "box"
+
+
+@dataclass(frozen=True)
+class Case:
+    """All dimensional inputs of one simulation (SI units); see the module docstring."""
+
+    A: float
+    C: float
+    I_r: float
+    K_y: float
+    L: float
+    Ix: float
+    Iy: float
+    Iz: float
+    omega0: tuple[float, float, float]
+    omega_s0: float
+    alpha0: float
+    alpha_dot0: float
+    epsilon: float = 0.01
+    rotor_torque: float = 0.0
+    name: str = "case"
+    shape: TipShape | None = field(default=None, compare=False)
+
+    # -- construction -------------------------------------------------------------------
+    @classmethod
+    def from_dict(cls, data: dict, name: str = "case") -> Case:
+        """Validate a parsed case mapping; raise :class:`ParameterError` naming the key."""
+        data = _mapping(data, "case", _TOP, {"spacecraft", "tip", "initial", "epsilon"})
+        sc = _mapping(data["spacecraft"], "spacecraft", set(_SPACECRAFT), set(_SPACECRAFT))
+        vals = {k: _number(sc[k], f"spacecraft.{k}", positive=True) for k in _SPACECRAFT}
+        tip = _mapping(data["tip"], "tip", {"inertia", "shape"}, set())
+        if ("inertia" in tip) == ("shape" in tip):
+            raise ParameterError("tip", "give exactly one of 'inertia' or 'shape'")
+        shape = None
+        if "inertia" in tip:
+            ix, iy, iz = _vector3(tip["inertia"], "tip.inertia", positive=True)
+        else:
+            s = _mapping(tip["shape"], "tip.shape", _SHAPE, {"k1", "k2", "mass", "density"})
+            model = s.get("model", "box")
+            if model not in SHAPE_MODELS:
+                raise ParameterError(
+                    "tip.shape.model",
+                    f"unknown shape model {model!r}; choose one of {sorted(SHAPE_MODELS)}",
+                )
+            k1 = _number(s["k1"], "tip.shape.k1")
+            k2 = _number(s["k2"], "tip.shape.k2")
+            for key, k in (("k1", k1), ("k2", k2)):
+                if abs(k) >= 1.0:
+                    raise ParameterError(
+                        f"tip.shape.{key}", f"must satisfy |{key}| < 1 to be realisable, got {k}"
+                    )
+            shape = TipShape(
+                k1,
+                k2,
+                _number(s["mass"], "tip.shape.mass", positive=True),
+                _number(s["density"], "tip.shape.density", positive=True),
+                model,
+            )
+            ix, iy, iz = (float(v) for v in tip_inertia(k1, k2, shape.mass, shape.density, model))
+        ini = _mapping(data["initial"], "initial", _INITIAL, {"omega", "omega_s", "alpha"})
+        eps = _number(data["epsilon"], "epsilon", positive=True)
+        if eps >= 1.0:
+            raise ParameterError("epsilon", f"must be small compared with 1, got {eps}")
+        case = cls(
+            **vals,
+            Ix=ix,
+            Iy=iy,
+            Iz=iz,
+            omega0=_vector3(ini["omega"], "initial.omega"),
+            omega_s0=_number(ini["omega_s"], "initial.omega_s"),
+            alpha0=_number(ini["alpha"], "initial.alpha"),
+            alpha_dot0=_number(ini.get("alpha_dot", 0.0), "initial.alpha_dot"),
+            epsilon=eps,
+            rotor_torque=_number(data.get("rotor_torque", 0.0), "rotor_torque"),
+            name=str(data.get("name", name)),
+            shape=shape,
+        )
+        case._check_consistency()
+        return case
+
+    def _check_consistency(self) -> None:
+        if self.Iy >= self.A:
+            raise ParameterError("tip.inertia[1]", f"Iy = {self.Iy} must be < A = {self.A}")
+        if self.Ix >= self.A:
+            raise ParameterError("tip.inertia[0]", f"Ix = {self.Ix} must be < A = {self.A}")
+        if self.Iz >= self.C:
+            raise ParameterError("tip.inertia[2]", f"Iz = {self.Iz} must be < C = {self.C}")
+        if self.I_r * (self.omega_s0 + self.omega0[2]) == 0.0:
+            raise ParameterError(
+                "initial.omega_s", "the rotor's inertial rate omega_s + omega_z must not be 0 "
+                "(omega_z' of Eq 14 would vanish)"
+            )
+
+    def to_dict(self) -> dict:
+        """The case as a YAML-ready mapping (inertias explicit)."""
+        return {
+            "name": self.name,
+            "spacecraft": {k: getattr(self, k) for k in _SPACECRAFT},
+            "tip": {"inertia": [self.Ix, self.Iy, self.Iz]},
+            "initial": {
+                "omega": list(self.omega0),
+                "omega_s": self.omega_s0,
+                "alpha": self.alpha0,
+                "alpha_dot": self.alpha_dot0,
+            },
+            "epsilon": self.epsilon,
+            "rotor_torque": self.rotor_torque,
+        }
+
+    def with_tip(self, Ix: float, Iy: float, Iz: float) -> Case:
+        """Same case with other tip inertias."""
+        return replace(self, Ix=Ix, Iy=Iy, Iz=Iz, shape=None)
+
+    # -- derived ------------------------------------------------------------------------
+    @property
+    def k(self) -> tuple[float, float]:
+        """(k1, k2) of Eq 61."""
+        return shape_k((self.Ix, self.Iy, self.Iz))
+
+    def warnings(self) -> list[str]:
+        """Physical-realisability warnings (rigid-body triangle inequalities).
+
+        Checked for the tip about its centre of mass, and for the rest of the satellite
+        (hub, rotor, tip point mass) about the system centre of mass, whose inertia is
+        diag(A - Ix, A - Iy, C + I_r - Iz): the rotor's axial inertia I_r is not in C.
+        """
+        out = triangle_violations((self.Ix, self.Iy, self.Iz), "tip")
+        out += triangle_violations(
+            (self.A - self.Ix, self.A - self.Iy, self.C + self.I_r - self.Iz),
+            "hub + rotor (satellite without the tip's own inertia)",
+        )
+        out += triangle_violations(
+            (self.A, self.A, self.C + self.I_r), "whole satellite diag(A, A, C + I_r)"
+        )
+        return out
+
+
+def load_case(path: str | Path) -> Case:
+    """Read and validate a case YAML file."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ParameterError("case", f"cannot read {path}: {exc.strerror}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ParameterError("case", f"{path} is not valid YAML: {exc}") from None
+    return Case.from_dict(data, name=path.stem)

@@ -1,0 +1,128 @@
+"""Tip-mass shape (k1, k2 of Eq 61) -> principal inertias, and rigid-body realisability.
+
+Eq 61 defines k1 = (Iy - Iz)/Ix and k2 = (Iz - Ix)/Iy. They fix the inertia *ratios*:
+with Ix = 1, Iy = (1 + k1)/(1 - k2) and Iz = (1 + k1 k2)/(1 - k2). The second moments
+P_i = integral of x_i^2 dm follow from Ix = Py + Pz, Iy = Px + Pz, Iz = Px + Py; they are
+positive exactly when |k1| < 1 and |k2| < 1, which is the realisable square.
+
+A shape model turns the ratios into sizes: P_i = m * kappa * d_i^2 and V = nu * d_x d_y d_z
+with V = m / rho, where d_i are the body's extents along x, y, z (the beam runs along y).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from dualspin.errors import ParameterError
+
+
+@dataclass(frozen=True)
+class ShapeModel:
+    """Homogeneous solid with P_i = m kappa_i d_i^2 and volume nu * d_x d_y d_z."""
+
+    name: str
+    kappa: tuple[float, float, float]
+    nu: float
+    description: str
+
+
+SHAPE_MODELS: dict[str, ShapeModel] = {
+    "box": ShapeModel("box", (1 / 12, 1 / 12, 1 / 12), 1.0, "rectangular box, full edges d_i"),
+    "ellipsoid": ShapeModel(
+        "ellipsoid", (1 / 5, 1 / 5, 1 / 5), 4.0 * np.pi / 3.0, "ellipsoid, semi-axes d_i"
+    ),
+    "elliptic_cylinder": ShapeModel(
+        "elliptic_cylinder",
+        (1 / 4, 1 / 12, 1 / 4),
+        np.pi,
+        "elliptic cylinder with its axis along the beam (y): semi-axes d_x, d_z, length d_y",
+    ),
+}
+
+
+def inertia_ratios(k1, k2):
+    """Eq 61 inverted: (Ix, Iy, Iz) / Ix as arrays broadcast over k1, k2."""
+    k1 = np.asarray(k1, dtype=float)
+    k2 = np.asarray(k2, dtype=float)
+    ix = np.ones(np.broadcast(k1, k2).shape)
+    iy = (1.0 + k1) / (1.0 - k2)
+    iz = (1.0 + k1 * k2) / (1.0 - k2)
+    return ix, iy, iz
+
+
+def shape_k(inertia) -> tuple[float, float]:
+    """Eq 61: (k1, k2) from principal inertias (Ix, Iy, Iz)."""
+    ix, iy, iz = (float(v) for v in inertia)
+    return (iy - iz) / ix, (iz - ix) / iy
+
+
+def tip_inertia(k1, k2, mass: float, density: float, model: str = "box"):
+    """Principal inertias (Ix, Iy, Iz) [kg m^2] of a homogeneous tip of the given shape.
+
+    Vectorised over k1, k2. Points outside the open square |k1|, |k2| < 1 are not
+    realisable and give NaN; callers that need a mask use :func:`realisable_k`.
+    """
+    if model not in SHAPE_MODELS:
+        raise ParameterError(
+            "tip.shape.model", f"unknown shape model {model!r}; choose one of {sorted(SHAPE_MODELS)}"
+        )
+    if not mass > 0:
+        raise ParameterError("tip.shape.mass", f"must be > 0, got {mass}")
+    if not density > 0:
+        raise ParameterError("tip.shape.density", f"must be > 0, got {density}")
+    sm = SHAPE_MODELS[model]
+    ix, iy, iz = inertia_ratios(k1, k2)
+    ok = realisable_k(k1, k2)
+    # second moments per unit Ix: P = (I_j + I_k - I_i)/2
+    p = np.stack([(iy + iz - ix) / 2, (ix + iz - iy) / 2, (ix + iy - iz) / 2])
+    p = np.where(ok, p, np.nan)
+    # d_i^2 = s * p_i / (m kappa_i) for the unknown scale s = Ix; volume fixes s.
+    kappa = np.asarray(sm.kappa).reshape(3, *([1] * p[0].ndim))
+    volume = mass / density
+    with np.errstate(invalid="ignore"):
+        root = np.sqrt(np.prod(p / (mass * kappa), axis=0))
+        s = (volume / (sm.nu * root)) ** (2.0 / 3.0)
+    return s * ix, s * iy, s * iz
+
+
+def shape_dimensions(k1: float, k2: float, mass: float, density: float, model: str = "box"):
+    """Extents (d_x, d_y, d_z) [m] of the tip body, in the model's convention."""
+    sm = SHAPE_MODELS[model]
+    ix, iy, iz = (float(v) for v in tip_inertia(k1, k2, mass, density, model))
+    p = np.array([(iy + iz - ix) / 2, (ix + iz - iy) / 2, (ix + iy - iz) / 2])
+    return tuple(float(v) for v in np.sqrt(p / (mass * np.asarray(sm.kappa))))
+
+
+def realisable_k(k1, k2):
+    """True where (k1, k2) is inside the open realisable square |k1| < 1, |k2| < 1."""
+    k1 = np.asarray(k1, dtype=float)
+    k2 = np.asarray(k2, dtype=float)
+    return (np.abs(k1) < 1.0) & (np.abs(k2) < 1.0)
+
+
+def triangle_violations(inertia, label: str, rtol: float = 1e-12) -> list[str]:
+    """Rigid-body triangle inequalities I_i <= I_j + I_k; one message per violated one.
+
+    Equality (a flat lamina) is reported as ``borderline``; the relative tolerance
+    ``rtol`` separates a real violation from round-off.
+    """
+    names = ("x", "y", "z")
+    out = []
+    vals = [float(v) for v in inertia]
+    for i in range(3):
+        j, k = [n for n in range(3) if n != i]
+        lhs, rhs = vals[i], vals[j] + vals[k]
+        scale = max(abs(lhs), abs(rhs), 1e-300)
+        if lhs - rhs > rtol * scale:
+            out.append(
+                f"{label}: triangle inequality I{names[i]} <= I{names[j]} + I{names[k]} violated "
+                f"({lhs:.6g} > {rhs:.6g})"
+            )
+        elif abs(lhs - rhs) <= rtol * scale:
+            out.append(
+                f"{label}: triangle inequality I{names[i]} <= I{names[j]} + I{names[k]} is "
+                f"borderline (equality, {lhs:.6g} = {rhs:.6g}: a flat lamina)"
+            )
+    return out
