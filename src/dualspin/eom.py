@@ -42,8 +42,7 @@ class Params(NamedTuple):
 
     @classmethod
     def of(cls, case: Case) -> Params:
-        return cls(case.A, case.C, case.I_r, case.K_y, case.Ix, case.Iy, case.Iz,
-                   case.rotor_torque)
+        return cls(case.A, case.C, case.I_r, case.K_y, case.Ix, case.Iy, case.Iz, case.rotor_torque)
 
 
 def initial_state(case: Case) -> np.ndarray:

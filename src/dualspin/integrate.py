@@ -15,8 +15,20 @@ from dualspin.scaling import omega_z_prime, to_barred
 
 METHODS = ("DOP853", "RK45", "Radau", "LSODA", "BDF")
 COLUMNS = (
-    "t", "tau", "omega_x", "omega_y", "omega_z", "omega_s", "alpha", "alpha_dot",
-    "wx_bar", "wy_bar", "wz_bar", "alpha_bar", "H_norm", "energy",
+    "t",
+    "tau",
+    "omega_x",
+    "omega_y",
+    "omega_z",
+    "omega_s",
+    "alpha",
+    "alpha_dot",
+    "wx_bar",
+    "wy_bar",
+    "wz_bar",
+    "alpha_bar",
+    "H_norm",
+    "energy",
 )
 QUAT_COLUMNS = ("q_x", "q_y", "q_z", "q_w")
 
@@ -31,8 +43,9 @@ class Integrator:
 
     def __post_init__(self):
         if self.method not in METHODS:
-            raise ParameterError("integrator.method", f"must be one of {METHODS}, got "
-                                 f"{self.method!r}")
+            raise ParameterError(
+                "integrator.method", f"must be one of {METHODS}, got {self.method!r}"
+            )
         for key in ("rtol", "atol"):
             v = getattr(self, key)
             if isinstance(v, bool) or not isinstance(v, int | float) or not 0 < v < 1:
@@ -51,8 +64,9 @@ def time_grid(t_end: float, dt: float, key: str = "t_end") -> np.ndarray:
     return np.linspace(0.0, steps * dt, steps + 1)
 
 
-def integrate_state(case: Case, t_eval, integrator: Integrator = Integrator(),
-                    attitude: bool = False) -> np.ndarray:
+def integrate_state(
+    case: Case, t_eval, integrator: Integrator = Integrator(), attitude: bool = False
+) -> np.ndarray:
     """States at the times ``t_eval`` (6 or 10 rows, see :mod:`dualspin.eom`)."""
     t_eval = np.asarray(t_eval, dtype=float)
     y0 = eom.initial_state(case)
@@ -60,8 +74,14 @@ def integrate_state(case: Case, t_eval, integrator: Integrator = Integrator(),
         y0 = np.concatenate([y0, [0.0, 0.0, 0.0, 1.0]])
     p = eom.Params.of(case)
     sol = solve_ivp(
-        eom.rhs, (float(t_eval[0]), float(t_eval[-1])), y0, method=integrator.method,
-        t_eval=t_eval, rtol=integrator.rtol, atol=integrator.atol, args=(p,),
+        eom.rhs,
+        (float(t_eval[0]), float(t_eval[-1])),
+        y0,
+        method=integrator.method,
+        t_eval=t_eval,
+        rtol=integrator.rtol,
+        atol=integrator.atol,
+        args=(p,),
     )
     if not sol.success:
         raise DualspinError(f"integration failed ({integrator.method}): {sol.message}")
@@ -77,26 +97,45 @@ def trajectory_table(case: Case, t, y) -> pd.DataFrame:
     tau, yb = to_barred(case, t, y[:6])
     H = eom.angular_momentum(y, p)
     data = {
-        "t": t, "tau": tau,
-        "omega_x": y[0], "omega_y": y[1], "omega_z": y[2], "omega_s": y[3],
-        "alpha": y[4], "alpha_dot": y[5],
-        "wx_bar": yb[0], "wy_bar": yb[1], "wz_bar": yb[2], "alpha_bar": yb[4],
-        "H_norm": np.sqrt(np.sum(H**2, axis=0)), "energy": eom.energy(y, p),
+        "t": t,
+        "tau": tau,
+        "omega_x": y[0],
+        "omega_y": y[1],
+        "omega_z": y[2],
+        "omega_s": y[3],
+        "alpha": y[4],
+        "alpha_dot": y[5],
+        "wx_bar": yb[0],
+        "wy_bar": yb[1],
+        "wz_bar": yb[2],
+        "alpha_bar": yb[4],
+        "H_norm": np.sqrt(np.sum(H**2, axis=0)),
+        "energy": eom.energy(y, p),
     }
     if y.shape[0] >= 10:
         data.update(dict(zip(QUAT_COLUMNS, y[6:10], strict=True)))
     return pd.DataFrame(data)
 
 
-def simulate(case: Case, t_end: float, dt: float, integrator: Integrator = Integrator(),
-             attitude: bool = False) -> pd.DataFrame:
+def simulate(
+    case: Case,
+    t_end: float,
+    dt: float,
+    integrator: Integrator = Integrator(),
+    attitude: bool = False,
+) -> pd.DataFrame:
     """Integrate a case on t = 0, dt, ..., t_end [s] and return the trajectory table."""
     t = time_grid(t_end, dt)
     return trajectory_table(case, t, integrate_state(case, t, integrator, attitude))
 
 
-def simulate_tau(case: Case, tau_end: float, dtau: float, integrator: Integrator = Integrator(),
-                 attitude: bool = False) -> pd.DataFrame:
+def simulate_tau(
+    case: Case,
+    tau_end: float,
+    dtau: float,
+    integrator: Integrator = Integrator(),
+    attitude: bool = False,
+) -> pd.DataFrame:
     """As :func:`simulate`, on the nondimensional grid tau = 0, dtau, ..., tau_end."""
     tau = time_grid(tau_end, dtau, key="tau_end")
     t = tau / omega_z_prime(case)

@@ -27,7 +27,7 @@ from pathlib import Path
 import yaml
 
 from dualspin.errors import ParameterError
-from dualspin.shapes import SHAPE_MODELS, shape_k, tip_inertia, triangle_violations
+from dualspin.shapes import MODEL_NAMES, shape_k, tip_inertia, triangle_violations
 
 _TOP = {"name", "spacecraft", "tip", "initial", "epsilon", "rotor_torque"}
 _SPACECRAFT = ("A", "C", "I_r", "K_y", "L")
@@ -114,10 +114,9 @@ class Case:
         else:
             s = _mapping(tip["shape"], "tip.shape", _SHAPE, {"k1", "k2", "mass", "density"})
             model = s.get("model", "box")
-            if model not in SHAPE_MODELS:
+            if model not in MODEL_NAMES:
                 raise ParameterError(
-                    "tip.shape.model",
-                    f"unknown shape model {model!r}; choose one of {sorted(SHAPE_MODELS)}",
+                    "tip.shape.model", f"unknown shape model {model!r}; choose one of {MODEL_NAMES}"
                 )
             k1 = _number(s["k1"], "tip.shape.k1")
             k2 = _number(s["k2"], "tip.shape.k2")
@@ -164,8 +163,9 @@ class Case:
             raise ParameterError("tip.inertia[2]", f"Iz = {self.Iz} must be < C = {self.C}")
         if self.I_r * (self.omega_s0 + self.omega0[2]) == 0.0:
             raise ParameterError(
-                "initial.omega_s", "the rotor's inertial rate omega_s + omega_z must not be 0 "
-                "(omega_z' of Eq 14 would vanish)"
+                "initial.omega_s",
+                "the rotor's inertial rate omega_s + omega_z must not be 0 "
+                "(omega_z' of Eq 14 would vanish)",
             )
 
     def to_dict(self) -> dict:

@@ -107,7 +107,12 @@ def from_barred(case: Case, tau, state_bar):
 
 
 def case_from_barred(
-    bar: Barred, init: BarredInitial, epsilon: float, A: float, I_r: float, L: float = 1.5,
+    bar: Barred,
+    init: BarredInitial,
+    epsilon: float,
+    A: float,
+    I_r: float,
+    L: float = 1.5,
     name: str = "case",
 ) -> Case:
     """A dimensional case with given barred parameters and barred initial state at ``epsilon``.

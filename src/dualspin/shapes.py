@@ -41,6 +41,13 @@ SHAPE_MODELS: dict[str, ShapeModel] = {
     ),
 }
 
+#: Eq 63: the paper's tip inertias at (k1, k2) = (0, -0.25), about 19.6 times those of a
+#: 20 kg box of density 100 kg/m^3. ``eq63_anchored`` keeps the homogeneous-body dependence
+#: on (k1, k2) (common to all three models) and fixes its scale by this point, so that the
+#: paper's Eq 63 lies on the map; it is the reading under which Figs 3-4 can be compared.
+EQ63_ANCHOR = {"k1": 0.0, "k2": -0.25, "inertia": (26.5, 21.2, 21.2)}
+MODEL_NAMES = (*SHAPE_MODELS, "eq63_anchored")
+
 
 def inertia_ratios(k1, k2):
     """Eq 61 inverted: (Ix, Iy, Iz) / Ix as arrays broadcast over k1, k2."""
@@ -64,10 +71,14 @@ def tip_inertia(k1, k2, mass: float, density: float, model: str = "box"):
     Vectorised over k1, k2. Points outside the open square |k1|, |k2| < 1 are not
     realisable and give NaN; callers that need a mask use :func:`realisable_k`.
     """
-    if model not in SHAPE_MODELS:
+    if model not in MODEL_NAMES:
         raise ParameterError(
-            "tip.shape.model", f"unknown shape model {model!r}; choose one of {sorted(SHAPE_MODELS)}"
+            "tip.shape.model", f"unknown shape model {model!r}; choose one of {MODEL_NAMES}"
         )
+    if model == "eq63_anchored":
+        ref = tip_inertia(EQ63_ANCHOR["k1"], EQ63_ANCHOR["k2"], mass, density, "box")[0]
+        scale = EQ63_ANCHOR["inertia"][0] / ref
+        return tuple(scale * v for v in tip_inertia(k1, k2, mass, density, "box"))
     if not mass > 0:
         raise ParameterError("tip.shape.mass", f"must be > 0, got {mass}")
     if not density > 0:
@@ -89,6 +100,8 @@ def tip_inertia(k1, k2, mass: float, density: float, model: str = "box"):
 
 def shape_dimensions(k1: float, k2: float, mass: float, density: float, model: str = "box"):
     """Extents (d_x, d_y, d_z) [m] of the tip body, in the model's convention."""
+    if model not in SHAPE_MODELS:
+        raise ParameterError("tip.shape.model", f"{model!r} has no physical dimensions")
     sm = SHAPE_MODELS[model]
     ix, iy, iz = (float(v) for v in tip_inertia(k1, k2, mass, density, model))
     p = np.array([(iy + iz - ix) / 2, (ix + iz - iy) / 2, (ix + iy - iz) / 2])
@@ -125,4 +138,34 @@ def triangle_violations(inertia, label: str, rtol: float = 1e-12) -> list[str]:
                 f"{label}: triangle inequality I{names[i]} <= I{names[j]} + I{names[k]} is "
                 f"borderline (equality, {lhs:.6g} = {rhs:.6g}: a flat lamina)"
             )
+    return out
+
+
+def eq63_check(mass: float = 20.0, density: float = 100.0) -> dict:
+    """Does (k1, k2) = (0, -0.25) with the Eq 62 mass and density give Eq 63's inertias?
+
+    For each homogeneous model: the inertias, their ratio to Eq 63, and the mass (at the
+    given density) or density (at the given mass) that would reproduce Eq 63 (I scales as
+    m^(5/3) rho^(-2/3) at fixed shape).
+    """
+    k1, k2 = EQ63_ANCHOR["k1"], EQ63_ANCHOR["k2"]
+    paper = np.asarray(EQ63_ANCHOR["inertia"])
+    out = {
+        "paper": {"k1": k1, "k2": k2, "mass": mass, "density": density, "inertia": paper.tolist()},
+        "models": [],
+    }
+    for model in SHAPE_MODELS:
+        ii = np.array([float(v) for v in tip_inertia(k1, k2, mass, density, model)])
+        factor = float(paper[0] / ii[0])
+        out["models"].append(
+            {
+                "model": model,
+                "inertia": ii.tolist(),
+                "ratio_paper_over_model": factor,
+                "ratios_consistent": bool(np.allclose(ii / ii[0], paper / paper[0], rtol=1e-3)),
+                "reproduces_eq63": bool(np.allclose(ii, paper, rtol=5e-3)),
+                "mass_for_eq63_kg": mass * factor**0.6,
+                "density_for_eq63_kg_m3": density * factor**-1.5,
+            }
+        )
     return out

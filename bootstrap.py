@@ -1,0 +1,63 @@
+"""Set up the pinned environment and run the reproduction or the tests (stdlib only).
+
+    python3 bootstrap.py reproduce [snakemake args...]   # full reproduction, snakemake --cores all
+    python3 bootstrap.py test [pytest args...]           # the test suite
+    python3 bootstrap.py lint                            # ruff, snakefmt, snakemake --lint
+
+Creates ``.venv`` next to this file, installs ``requirements.lock`` (exact pins) and the
+package in editable mode; re-installs only when the lock or pyproject.toml change.
+"""
+
+import hashlib
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent
+VENV = ROOT / ".venv"
+BIN = VENV / "bin"
+MARKER = VENV / ".installed"
+
+
+def _run(cmd, **kw):
+    print("+", " ".join(map(str, cmd)), flush=True)
+    return subprocess.run(list(map(str, cmd)), cwd=ROOT, **kw).returncode
+
+
+def setup() -> None:
+    if not (BIN / "python").exists():
+        if _run([sys.executable, "-m", "venv", VENV]):
+            sys.exit("bootstrap: could not create the virtual environment")
+    digest = hashlib.sha256(
+        (ROOT / "requirements.lock").read_bytes() + (ROOT / "pyproject.toml").read_bytes()
+    ).hexdigest()
+    if MARKER.exists() and MARKER.read_text() == digest:
+        return
+    pip = [BIN / "python", "-m", "pip", "install", "--disable-pip-version-check", "-q"]
+    if _run([*pip, "-r", "requirements.lock"]) or _run([*pip, "--no-deps", "-e", "."]):
+        sys.exit("bootstrap: installing the pinned environment failed")
+    MARKER.write_text(digest)
+
+
+def main(argv) -> int:
+    if not argv or argv[0] not in ("reproduce", "test", "lint"):
+        print(__doc__)
+        return 2
+    setup()
+    os.environ["PATH"] = f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}"
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    cmd, rest = argv[0], argv[1:]
+    if cmd == "reproduce":
+        return _run([BIN / "snakemake", "--cores", "all", *rest])
+    if cmd == "test":
+        return _run([BIN / "python", "-m", "pytest", *rest])
+    return (
+        _run([BIN / "ruff", "check", "src", "tests", "workflow", "benchmarks", "bootstrap.py"])
+        or _run([BIN / "snakefmt", "--check", "Snakefile", "workflow/rules"])
+        or _run([BIN / "snakemake", "--lint"])
+    )
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,58 @@
+# Science parameters of the full reproduction (threads, paths of outputs: see the profile).
+# Every number in results/ traces to a rule and to one of these keys.
+case: config/cases/paper_eq63.yaml          # the paper's case: Eq 62 with the Eq 63 tip inertias
+validation_cases:                           # integrator validation runs on these (the first must be `case`)
+  - config/cases/paper_eq63.yaml
+  - config/cases/far_box.yaml
+
+integrator:                                 # the numerical truth used by every later stage
+  method: DOP853
+  rtol: 1.0e-11
+  atol: 1.0e-13
+
+derivation:
+  printed_eom_t_end: 120.0                  # s, run of the printed Eqs 7-11 for the drift evidence
+
+sweep:                                      # Figs 3-4: the KBM map over the tip shape (Eq 61)
+  k1: {min: -0.95, max: 0.95, n: 191}
+  k2: {min: -0.95, max: 0.95, n: 191}
+  shape_models: [box, ellipsoid, elliptic_cylinder, eq63_anchored]
+  variants: [printed, derived, improved]
+  mass: 20.0                                # kg, m2 of Eq 62
+  density: 100.0                            # kg/m^3, rho of Eq 62
+  cut_k2: {min: -0.95, max: 0.95, n: 1901}  # Fig 4: the line k1 = 0, finer than the map
+
+numerical_map:                              # where the closed form holds (full EOM on a coarser grid)
+  k1: {min: -0.9, max: 0.9, n: 21}
+  k2: {min: -0.9, max: 0.9, n: 21}
+  shape_model: eq63_anchored
+  tau_end: 200.0
+  dtau: 0.5
+
+validation:
+  methods: [DOP853, Radau, LSODA]
+  rtols: [1.0e-6, 1.0e-8, 1.0e-10]
+  t_end: 30.0                               # s per validation run (tau ~ 500, ~80 precession cycles)
+  dt: 0.05
+  drift_bound: 1.0e-9                       # max relative drift of |H| and T + V at the tightest rtol
+  agreement_factor: 1000.0                  # |run - reference| / amplitude <= factor * rtol: the global
+                                            # error of a local-tolerance rtol grows with the cycles run
+
+paper_case:                                 # Figs 5-8
+  figure_tau_end: 120.0                     # the paper's figure span (see report)
+  long_tau_end: 2000.0
+  dtau: 0.1
+
+epsilon_study:                              # order of accuracy (barred quantities held fixed)
+  epsilons: [0.02, 0.01, 0.005, 0.0025]
+  tau_window: 100.0
+  dtau: 0.1
+
+pointing:
+  boresight: [1.0, 0.0, 0.0]                # payload boresight in platform axes
+  map_tau_end: 200.0                        # peak nutation over the (k1, k2) map, from the KBM series
+  map_dtau: 0.25
+
+figures:                                    # which map the paper's Figs 3-4 are drawn from
+  shape_model: eq63_anchored
+  variant: derived

@@ -1,0 +1,500 @@
+"""Rerun recordings (issue 6): one ``.rrd`` per case, solutions overlaid as in Figs 5-8.
+
+Timelines. Rerun timelines are integer sequences, durations or timestamps; there is no
+plain float timeline. Every series is logged on two duration timelines:
+
+* ``tau``: the nondimensional time of Eq 14, stored as a duration with 1 s <-> 1 unit of
+  tau (the viewer labels it in seconds: read "12.5s" as tau = 12.5);
+* ``t``: the physical time in seconds (t = tau / omega_z').
+
+Durations are stored in integer nanoseconds, so times read back to 1e-9 (tau units or s).
+
+Entities (the numerical solution is the reference; overlays are barred solutions on the
+same tau grid, named e.g. kbm_derived, kbm_printed, kbm_improved, unperturbed):
+
+* ``/omega_bar/{x,y,z}/<solution>``, ``/alpha_bar/<solution>``: barred states (Eqs 27-30),
+  ``<solution>`` = ``numerical`` or an overlay name;
+* ``/error/omega_bar/{x,y,z}/<overlay>``, ``/error/alpha_bar/<overlay>``: overlay minus
+  numerical (or the caller's own error tables);
+* ``/state/{omega_x,omega_y,omega_z,omega_s,alpha,alpha_dot}``: SI states;
+* ``/invariants/{H_norm,energy}`` and ``/invariants/relative_drift/{H_norm,energy}``
+  ((v - v0) / |v0|);
+* ``/pointing/nutation_deg`` (always; from the rates, :mod:`dualspin.pointing`),
+  ``/pointing/pointing_deg`` (if the table has it), ``/pointing/footprint``: the platform
+  z axis around H in an azimuthal-equidistant map, degrees (3-D recordings only);
+* ``/world/...``: the 3-D spacecraft (platform, spinning rotor, beam along +y, tip
+  twisting by alpha, body axes), the constant inertial H arrow and the trace of the platform
+  z axis tip (the nutation cone; at the paper's 0.3 degrees it is small: zoom in, or use
+  the footprint view).
+* properties: ``case`` (SI inputs, gamma, omega_z'), ``barred`` (Eq 14 values and initial
+  state), ``software`` (dualspin and rerun-sdk versions), plus the caller's.
+
+Opening a recording (README text, see :data:`OPEN_INSTRUCTIONS`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+import subprocess
+import sys
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.compute as pc
+import rerun as rr
+import rerun.blueprint as rrb
+from rerun.chunk import RrdReader
+from scipy.integrate import cumulative_trapezoid
+
+import dualspin
+from dualspin import eom, pointing
+from dualspin.errors import DualspinError, ParameterError
+from dualspin.integrate import QUAT_COLUMNS
+from dualspin.parameters import Case
+from dualspin.scaling import barred, barred_initial
+
+OPEN_INSTRUCTIONS = """\
+The `.rrd` recordings are written with rerun-sdk 0.41.0 and open in the Rerun Viewer 0.41
+(a viewer reads its own and the previous minor version; `rerun rrd migrate` upgrades a
+file one step). The viewer ships with the Python package, so in the project environment:
+
+    .venv/bin/rerun FILE.rrd                  # native viewer; needs a display
+
+On a machine without a display, serve the web viewer instead and open the URL it prints:
+
+    .venv/bin/rerun --web-viewer --bind 127.0.0.1 FILE.rrd
+
+It serves the page on port 9090 (`--web-viewer-port`) and the data over gRPC on port 9876
+(`--port`); from another machine forward both, `ssh -L 9090:127.0.0.1:9090 -L
+9876:127.0.0.1:9876 host`, then browse to the printed http://127.0.0.1:9090 URL. Or copy
+the file to a machine with `pip install rerun-sdk==0.41.0` and run `rerun FILE.rrd`.
+From Python, `dualspin.recording.view("FILE.rrd")` starts the native viewer, or explains
+the above when there is no display. `rerun rrd verify FILE.rrd` and `rerun rrd stats
+FILE.rrd` check a file without any viewer. In the viewer the `tau` timeline is labelled
+in seconds: 1 s on it is one unit of the nondimensional time tau; `t` is physical time.
+"""
+
+VARIABLES = (  # (entity path, trajectory column, label)
+    ("omega_bar/x", "wx_bar", "ω̄x"),
+    ("omega_bar/y", "wy_bar", "ω̄y"),
+    ("omega_bar/z", "wz_bar", "ω̄z"),
+    ("alpha_bar", "alpha_bar", "ᾱ"),
+)
+STATE = ("omega_x", "omega_y", "omega_z", "omega_s", "alpha", "alpha_dot")
+REQUIRED = ("t", "tau", *STATE, "wx_bar", "wy_bar", "wz_bar", "alpha_bar", "H_norm", "energy")
+OVERLAY_COLUMNS = ("tau", "wx_bar", "wy_bar", "wz_bar", "alpha_bar")
+STYLE = {  # solution -> (colour, legend name)
+    "numerical": ((20, 20, 20), "numerical"),
+    "kbm_derived": ((214, 39, 40), "KBM (derived)"),
+    "kbm_printed": ((31, 119, 180), "KBM (as printed)"),
+    "kbm_improved": ((44, 160, 44), "KBM (improved)"),
+    "unperturbed": ((148, 103, 189), "unperturbed (Eqs 22-25)"),
+}
+EXTRA_COLOURS = ((255, 127, 14), (140, 86, 75), (227, 119, 194), (127, 127, 127))
+_NAME = re.compile(r"[a-z][a-z0-9_]*\Z")
+_TAU_TOL = 1e-9  # overlay grids must match the trajectory's tau to this (absolute)
+
+# 3-D scene (visual sizes in metres; only the beam length L comes from the case)
+PLATFORM_HALF = (0.6, 0.6, 0.5)
+ROTOR_RADIUS, ROTOR_LENGTH = 0.45, 0.25
+TIP_HALF_MAX = 0.35
+AXIS_LENGTH, SPIN_AXIS_LENGTH, H_LENGTH = 1.2, 2.0, 2.6
+
+
+def default_blueprint(with_errors: bool = True, with_3d: bool = True,
+                      with_pointing_error: bool = False):
+    """The default layout: time series (solutions over errors) beside the 3-D view, then
+    an invariants/pointing tab and a dimensional-state tab; time panel on ``tau``."""
+    columns = []
+    for path, _, label in VARIABLES:
+        views = [rrb.TimeSeriesView(origin=f"/{path}", name=label)]
+        if with_errors:
+            views.append(rrb.TimeSeriesView(origin=f"/error/{path}", name=f"{label} − numerical"))
+        columns.append(rrb.Vertical(*views))
+    series = rrb.Grid(*columns, grid_columns=2)
+    if with_3d:
+        solutions = rrb.Horizontal(series, rrb.Spatial3DView(origin="/world", name="spacecraft"),
+                                   column_shares=[3, 2], name="solutions")
+    else:
+        solutions = rrb.Horizontal(series, name="solutions")
+    pointing_views = ["+ /pointing/nutation_deg"]
+    if with_pointing_error:
+        pointing_views.append("+ /pointing/pointing_deg")
+    checks = [
+        rrb.TimeSeriesView(origin="/invariants/relative_drift", name="invariant drift"),
+        rrb.TimeSeriesView(origin="/invariants", contents=["+ /invariants/H_norm"], name="|H|"),
+        rrb.TimeSeriesView(origin="/invariants", contents=["+ /invariants/energy"],
+                           name="T + V"),
+        rrb.TimeSeriesView(origin="/pointing", contents=pointing_views, name="pointing [deg]"),
+    ]
+    if with_3d:
+        checks.append(rrb.Spatial2DView(origin="/pointing/footprint",
+                                        name="spin axis around H [deg]"))
+    state = [rrb.TimeSeriesView(origin=f"/state/{s}", name=s) for s in STATE]
+    return rrb.Blueprint(
+        rrb.Tabs(solutions, rrb.Grid(*checks, grid_columns=2, name="invariants & pointing"),
+                 rrb.Grid(*state, grid_columns=3, name="state (SI)"),
+                 rrb.TextDocumentView(origin="/about", name="about")),
+        rrb.TimePanel(timeline="tau"),
+        collapse_panels=False,
+    )
+
+
+# -- validation -------------------------------------------------------------------------
+def _check_table(df, columns, key: str) -> None:
+    if not isinstance(df, pd.DataFrame):
+        raise ParameterError(key, f"must be a pandas DataFrame, got {type(df).__name__}")
+    missing = [c for c in columns if c not in df.columns]
+    if missing:
+        raise ParameterError(key, f"lacks columns {missing}")
+    for c in columns:
+        if not np.all(np.isfinite(df[c].to_numpy(dtype=float))):
+            raise ParameterError(f"{key}.{c}", "contains NaN or inf")
+
+
+def _check_solutions(tables, traj, key: str) -> dict[str, pd.DataFrame]:
+    if tables is None:
+        return {}
+    if not isinstance(tables, Mapping):
+        raise ParameterError(key, f"must map solution names to DataFrames, got "
+                             f"{type(tables).__name__}")
+    tau = traj["tau"].to_numpy(dtype=float)
+    out = {}
+    for name, df in tables.items():
+        k = f"{key}.{name}"
+        if not isinstance(name, str) or not _NAME.match(name) or name == "numerical":
+            raise ParameterError(k, "solution names are lower-case identifiers other than "
+                                 "'numerical' (e.g. kbm_derived)")
+        _check_table(df, OVERLAY_COLUMNS, k)
+        other = df["tau"].to_numpy(dtype=float)
+        if other.shape != tau.shape or np.max(np.abs(other - tau)) > _TAU_TOL:
+            raise ParameterError(f"{k}.tau", f"must be the trajectory's tau grid ({len(tau)} "
+                                 f"points, {tau[0]}..{tau[-1]})")
+        out[name] = df
+    return out
+
+
+def _check_properties(properties) -> dict[str, dict]:
+    if properties is None:
+        return {}
+    if not isinstance(properties, Mapping):
+        raise ParameterError("properties", "must map property names to mappings of values")
+    out = {}
+    for name, values in properties.items():
+        if not isinstance(name, str) or not _NAME.match(name) or name in ("case", "barred"):
+            raise ParameterError(f"properties.{name}", "property names are lower-case "
+                                 "identifiers other than 'case' and 'barred'")
+        if not isinstance(values, Mapping) or not values:
+            raise ParameterError(f"properties.{name}", "must be a non-empty mapping")
+        for k, v in values.items():
+            ok = isinstance(v, str | bool | int | float) or (
+                isinstance(v, list | tuple) and all(isinstance(x, int | float) for x in v))
+            if not ok or not isinstance(k, str):
+                raise ParameterError(f"properties.{name}.{k}", "values must be strings, "
+                                     f"numbers or lists of numbers, got {v!r}")
+        out[name] = dict(values)
+    return out
+
+
+# -- content ----------------------------------------------------------------------------
+def _colour(name: str, i: int):
+    if name in STYLE:
+        return STYLE[name]
+    return EXTRA_COLOURS[i % len(EXTRA_COLOURS)], name
+
+
+def _recording_id(case: Case, traj, overlays) -> str:
+    h = hashlib.sha256(json.dumps(case.to_dict(), sort_keys=True).encode())
+    for name, df in (("numerical", traj), *sorted(overlays.items())):
+        h.update(name.encode())
+        h.update(np.ascontiguousarray(df.select_dtypes("number").to_numpy(dtype=float))
+                 .tobytes())
+    return f"{case.name}-{h.hexdigest()[:16]}"
+
+
+def _case_properties(case: Case) -> dict[str, dict]:
+    b = barred(case)
+    b0 = barred_initial(case)
+    return {
+        "case": {
+            "name": case.name, "A": case.A, "C": case.C, "I_r": case.I_r, "K_y": case.K_y,
+            "L": case.L, "Ix": case.Ix, "Iy": case.Iy, "Iz": case.Iz,
+            "epsilon": case.epsilon, "rotor_torque": case.rotor_torque,
+            "omega0": list(case.omega0), "omega_s0": case.omega_s0, "alpha0": case.alpha0,
+            "alpha_dot0": case.alpha_dot0, "gamma": b.gamma, "omega_z_prime": b.omega_z_prime,
+        },
+        "barred": {**b.as_dict(),
+                   "wx0": b0.wx, "wy0": b0.wy, "wz0": b0.wz, "alpha0": b0.alpha,
+                   "alpha_p0": b0.alpha_p},
+    }
+
+
+def _scalars(rec, entity: str, index, values) -> None:
+    rr.send_columns(entity, indexes=index, columns=rr.Scalars.columns(
+        scalars=np.asarray(values, dtype=float)), recording=rec)
+
+
+def _series(rec, entity: str, index, values, colour, name: str, width: float = 1.5) -> None:
+    rec.log(entity, rr.SeriesLines(colors=[colour], names=[name], widths=[width]), static=True)
+    _scalars(rec, entity, index, values)
+
+
+def _tip_half_sizes(case: Case) -> np.ndarray:
+    """Visual half-sizes of the tip: a uniform box with the tip's inertia ratios."""
+    ix, iy, iz = case.Ix, case.Iy, case.Iz
+    p = np.array([iy + iz - ix, ix + iz - iy, ix + iy - iz]) / 2.0  # second moments
+    p = np.sqrt(np.maximum(p, 0.05 * p.max()))
+    return TIP_HALF_MAX * p / p.max()
+
+
+def _quat_about(axis: int, angle) -> np.ndarray:
+    q = np.zeros((len(angle), 4))
+    q[:, axis] = np.sin(0.5 * np.asarray(angle))
+    q[:, 3] = np.cos(0.5 * np.asarray(angle))
+    return q
+
+
+def _footprint(z_in: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """(N, 2) azimuthal-equidistant map [deg] of directions z_in (3, N) around unit h."""
+    ref = np.eye(3)[int(np.argmin(np.abs(h)))]
+    e1 = ref - ref.dot(h) * h
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(h, e1)
+    x, y, zh = e1 @ z_in, e2 @ z_in, h @ z_in
+    theta = np.degrees(np.arctan2(np.hypot(x, y), zh))
+    phi = np.arctan2(y, x)
+    return np.column_stack([theta * np.cos(phi), theta * np.sin(phi)])
+
+
+def _log_world(rec, case: Case, traj: pd.DataFrame, index) -> None:
+    n = len(traj)
+    one_each = np.ones(n, dtype=np.int64)
+    q = np.column_stack([traj[c].to_numpy(dtype=float) for c in QUAT_COLUMNS])
+    H_in = pointing.angular_momentum_inertial(traj, case)[:, 0]
+    h = H_in / np.linalg.norm(H_in)
+    z_in = eom.quat_rotate(q.T, np.tile([[0.0], [0.0], [1.0]], (1, n)))
+
+    rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    rec.log("world/H", rr.Arrows3D(vectors=[H_LENGTH * h], colors=[(230, 190, 0)],
+                                    labels=["H"], radii=[0.02]), static=True)
+    rec.log("world/spin_axis_trace", rr.LineStrips3D([SPIN_AXIS_LENGTH * z_in.T],
+                                                     colors=[(0, 90, 230)], radii=[0.004]),
+            static=True)
+    rr.send_columns("world/spin_axis_tip", indexes=index, columns=rr.Points3D.columns(
+        positions=SPIN_AXIS_LENGTH * z_in.T).partition(one_each), recording=rec)
+    rec.log("world/spin_axis_tip", rr.Points3D.from_fields(colors=[(0, 90, 230)], radii=[0.03]),
+            static=True)
+
+    rr.send_columns("world/spacecraft", indexes=index,
+                    columns=rr.Transform3D.columns(quaternion=q), recording=rec)
+    sc = "world/spacecraft"
+    rec.log(f"{sc}/platform", rr.Boxes3D(half_sizes=[PLATFORM_HALF], colors=[(170, 175, 190)],
+                                         fill_mode="solid"), static=True)
+    rec.log(f"{sc}/axes", rr.Arrows3D(
+        vectors=[(AXIS_LENGTH, 0, 0), (0, AXIS_LENGTH, 0), (0, 0, SPIN_AXIS_LENGTH)],
+        colors=[(220, 40, 40), (40, 170, 40), (0, 90, 230)], labels=["x", "y", "z"],
+        radii=[0.015]), static=True)
+    # rotor: spins about z relative to the platform by the angle integral of omega_s dt
+    rotor_angle = cumulative_trapezoid(traj["omega_s"].to_numpy(dtype=float),
+                                       traj["t"].to_numpy(dtype=float), initial=0.0)
+    rr.send_columns(f"{sc}/rotor", indexes=index, columns=rr.Transform3D.columns(
+        quaternion=_quat_about(2, rotor_angle)), recording=rec)
+    z_rotor = PLATFORM_HALF[2] + 0.5 * ROTOR_LENGTH + 0.02
+    rec.log(f"{sc}/rotor/wheel", rr.Cylinders3D(
+        lengths=[ROTOR_LENGTH], radii=[ROTOR_RADIUS], centers=[(0, 0, z_rotor)],
+        colors=[(230, 130, 40)], fill_mode="solid"), static=True)
+    rec.log(f"{sc}/rotor/marker", rr.Boxes3D(
+        half_sizes=[(0.1, 0.04, 0.5 * ROTOR_LENGTH + 0.01)],
+        centers=[(0.7 * ROTOR_RADIUS, 0, z_rotor)], colors=[(60, 30, 10)],
+        fill_mode="solid"), static=True)
+    # beam along +y, tip twisting about y by alpha
+    y0 = PLATFORM_HALF[1]
+    half = _tip_half_sizes(case)
+    rec.log(f"{sc}/beam", rr.LineStrips3D([[(0, y0, 0), (0, y0 + case.L, 0)]],
+                                          colors=[(90, 90, 90)], radii=[0.02]), static=True)
+    rec.log(f"{sc}/tip", rr.Transform3D(translation=(0, y0 + case.L + half[1], 0)), static=True)
+    rr.send_columns(f"{sc}/tip/twist", indexes=index, columns=rr.Transform3D.columns(
+        quaternion=_quat_about(1, traj["alpha"].to_numpy(dtype=float))), recording=rec)
+    rec.log(f"{sc}/tip/twist/body", rr.Boxes3D(half_sizes=[half], colors=[(60, 160, 160)],
+                                               fill_mode="solid"), static=True)
+    rec.log(f"{sc}/tip/twist/axes", rr.Arrows3D(
+        vectors=[(1.6 * half[0], 0, 0), (0, 0, 1.6 * half[2])],
+        colors=[(220, 40, 40), (0, 90, 230)], radii=[0.01]), static=True)
+
+    fp = _footprint(z_in, h)
+    rec.log("pointing/footprint/trace", rr.LineStrips2D([fp], colors=[(0, 90, 230)],
+                                                        radii=[0.002]), static=True)
+    rec.log("pointing/footprint/H", rr.Points2D([(0.0, 0.0)], colors=[(230, 190, 0)],
+                                                radii=[0.006], labels=["H"]), static=True)
+    rr.send_columns("pointing/footprint/now", indexes=index, columns=rr.Points2D.columns(
+        positions=fp).partition(one_each), recording=rec)
+    rec.log("pointing/footprint/now", rr.Points2D.from_fields(colors=[(220, 40, 40)],
+                                                              radii=[0.008]), static=True)
+
+
+def _about(case: Case, overlays) -> str:
+    names = ", ".join(["numerical", *overlays]) or "numerical"
+    return (
+        f"# dualspin recording: {case.name}\n\n"
+        f"Solutions: {names}. Errors under `/error` are overlay − numerical.\n\n"
+        "Timelines: `tau` (nondimensional time of Eq 14, shown as seconds: 1 s = 1 unit of "
+        "tau) and `t` (physical seconds).\n\n"
+        "Pointing: nutation = angle between the platform z axis and H; pointing error of a "
+        "boresight b = angle(b, H) − angle(b, z). The footprint view maps the platform z "
+        "axis around H (degrees).\n\n"
+        f"Written by dualspin {dualspin.__version__} with rerun-sdk {rr.__version__}.\n"
+    )
+
+
+def _write(rec, case, traj, overlays, errors, properties, with_3d) -> None:
+    index = [rr.TimeColumn("tau", duration=traj["tau"].to_numpy(dtype=float)),
+             rr.TimeColumn("t", duration=traj["t"].to_numpy(dtype=float))]
+    rr.send_recording_name(case.name, recording=rec)
+    props = {**_case_properties(case),
+             "software": {"dualspin": dualspin.__version__, "rerun_sdk": rr.__version__},
+             **properties}
+    for name, values in props.items():
+        rr.send_property(name, rr.AnyValues(**values), recording=rec)
+    rec.log("about", rr.TextDocument(_about(case, overlays), media_type="text/markdown"),
+            static=True)
+
+    for path, col, _ in VARIABLES:
+        colour, label = STYLE["numerical"]
+        _series(rec, f"{path}/numerical", index, traj[col], colour, label, width=2.5)
+        for i, (name, df) in enumerate(overlays.items()):
+            colour, label = _colour(name, i)
+            _series(rec, f"{path}/{name}", index, df[col], colour, label)
+        for i, (name, df) in enumerate(errors.items()):
+            colour, label = _colour(name, i)
+            _series(rec, f"error/{path}/{name}", index, df[col], colour, label)
+    for s in STATE:
+        _scalars(rec, f"state/{s}", index, traj[s])
+    for inv in ("H_norm", "energy"):
+        v = traj[inv].to_numpy(dtype=float)
+        _scalars(rec, f"invariants/{inv}", index, v)
+        _series(rec, f"invariants/relative_drift/{inv}", index, (v - v[0]) / abs(v[0]),
+                (31, 119, 180) if inv == "H_norm" else (214, 39, 40), inv)
+    if "nutation_deg" in traj.columns:
+        nutation = traj["nutation_deg"].to_numpy(dtype=float)
+    else:
+        nutation = np.degrees(pointing.nutation_angle(pointing.angular_momentum_body(traj, case)))
+    _series(rec, "pointing/nutation_deg", index, nutation, (0, 90, 230), "nutation")
+    if "pointing_deg" in traj.columns:
+        _series(rec, "pointing/pointing_deg", index, traj["pointing_deg"], (214, 39, 40),
+                "boresight cone error")
+    if with_3d:
+        _log_world(rec, case, traj, index)
+
+
+def write_recording(path, case: Case, traj: pd.DataFrame, overlays=None, errors=None,
+                    properties=None, with_3d: bool = True,
+                    application_id: str = "dualspin") -> Path:
+    """Write one ``.rrd`` for a case (entities and timelines: see the module docstring).
+
+    ``traj``: table of ``dualspin.integrate.simulate(..., attitude=True)`` (the quaternion
+    columns are needed only for ``with_3d``; ``nutation_deg``/``pointing_deg`` are logged
+    if present, the nutation is computed otherwise). ``overlays``: solution name ->
+    DataFrame with columns tau, wx_bar, wy_bar, wz_bar, alpha_bar on the trajectory's tau
+    grid. ``errors``: the same form, logged under ``/error``; default overlay - numerical.
+    ``properties``: name -> mapping of strings/numbers/number lists (integrator settings,
+    code version, ...), stored as recording properties beside ``case`` and ``barred``.
+
+    Content is deterministic (same inputs -> same ``ChunkStore.summary()``, recording id a
+    digest of the inputs). The file is written to a temporary sibling, closed, then
+    renamed over ``path``, so an interrupted run never leaves a partial ``.rrd``.
+    """
+    path = Path(path)
+    _check_table(traj, REQUIRED + (QUAT_COLUMNS if with_3d else ()), "traj")
+    tau = traj["tau"].to_numpy(dtype=float)
+    if len(tau) < 2 or not np.all(np.diff(tau) > 0):
+        raise ParameterError("traj.tau", "must be increasing with at least 2 samples")
+    overlays = _check_solutions(overlays, traj, "overlays")
+    if errors is None:
+        errors = {name: pd.DataFrame({"tau": tau, **{
+            c: df[c].to_numpy(dtype=float) - traj[c].to_numpy(dtype=float)
+            for _, c, _ in VARIABLES}}) for name, df in overlays.items()}
+    errors = _check_solutions(errors, traj, "errors")
+    properties = _check_properties(properties)
+    if not isinstance(application_id, str) or not application_id:
+        raise ParameterError("application_id", "must be a non-empty string")
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.part")
+    try:
+        rec = rr.RecordingStream(application_id, recording_id=_recording_id(case, traj, overlays),
+                                 send_properties=False)
+        rec.save(tmp, default_blueprint=default_blueprint(
+            bool(errors), with_3d, "pointing_deg" in traj.columns))
+        try:
+            _write(rec, case, traj, overlays, errors, properties, with_3d)
+        finally:
+            rec.flush()
+            rec.disconnect()  # closes the file sink and writes the footer
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return path
+
+
+# -- reading ----------------------------------------------------------------------------
+def read_scalar_series(path, entity: str, timeline: str = "tau") -> tuple[np.ndarray, np.ndarray]:
+    """(times, values) of a scalar entity, sorted by time; times in timeline units (tau or s)."""
+    entity = "/" + entity.strip("/")
+    ts, vs = [], []
+    for ch in RrdReader(path).stream().filter(content=entity, is_static=False).to_chunks():
+        rb = ch.to_record_batch()
+        if "Scalars:scalars" not in rb.schema.names:
+            continue
+        if timeline not in rb.schema.names:
+            raise DualspinError(f"{entity} in {path} has no timeline {timeline!r}")
+        ts.append(rb.column(timeline).cast(pa.int64()).to_numpy())
+        vs.append(pc.list_flatten(rb.column("Scalars:scalars")).to_numpy())
+    if not ts:
+        raise DualspinError(f"no scalar series {entity} in {path}")
+    t, v = np.concatenate(ts), np.concatenate(vs)
+    order = np.argsort(t, kind="stable")
+    return t[order] / 1e9, v[order]
+
+
+def read_properties(path) -> dict[str, dict]:
+    """Recording properties: name -> {key: value} (1-element lists unwrapped)."""
+    out: dict[str, dict] = {}
+    prefix = "/__properties/"
+    for ch in RrdReader(path).stream().filter(content=prefix + "**").to_chunks():
+        name = str(ch.entity_path)
+        if not name.startswith(prefix):
+            continue
+        row = ch.to_record_batch().to_pylist()[-1]
+        values = {k: (v[0] if isinstance(v, list) and len(v) == 1 else v)
+                  for k, v in row.items() if not k.startswith("rerun.")}
+        out.setdefault(name[len(prefix):], {}).update(values)
+    return out
+
+
+# -- viewing ----------------------------------------------------------------------------
+def view(path) -> subprocess.Popen:
+    """Open a recording in the Rerun Viewer shipped with rerun-sdk (a detached process).
+
+    Raises :class:`DualspinError` with instructions when there is no display.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ParameterError("path", f"no such recording: {path}")
+    headless = sys.platform not in ("darwin", "win32") and not (
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    if headless:
+        raise DualspinError(
+            f"no display (DISPLAY and WAYLAND_DISPLAY are unset), so the native viewer "
+            f"cannot open. Open {path} with rerun-sdk {rr.__version__}'s viewer on a machine "
+            f"with a display (`rerun {path}`), or serve the web viewer from here "
+            f"(`rerun --web-viewer --bind 127.0.0.1 {path}`) and open the printed URL "
+            f"through an SSH port forward."
+        )
+    return subprocess.Popen([sys.executable, "-m", "rerun", str(path)])

@@ -1,0 +1,217 @@
+"""Sweeps over the tip shape (k1, k2) of Eq 61: the KBM map (Figs 3-4) and the numerical map.
+
+The other parameters and the dimensional initial conditions of the base case (Eq 62) are
+held fixed; only the tip inertias (and with them gamma and the barred inertias) change.
+Chunks are round-robin slices of the flattened task list, so chunk run times balance.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from dualspin import kbm
+from dualspin.errors import ParameterError
+from dualspin.parameters import Case
+from dualspin.scaling import barred, barred_initial
+from dualspin.shapes import realisable_k, tip_inertia
+
+log = logging.getLogger(__name__)
+
+MAP_COLUMNS = (
+    "k1", "k2", "shape_model", "variant", "Ix", "Iy", "Iz", "gamma",
+    "rms_wx", "rms_wy", "rms_wz", "rms_alpha", "flags",
+)
+
+
+def axis(spec: dict, key: str) -> np.ndarray:
+    """Grid axis from a config entry {min, max, n}."""
+    n = spec["n"]
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ParameterError(f"{key}.n", f"must be an integer >= 1, got {n!r}")
+    if n > 1 and not spec["min"] < spec["max"]:
+        raise ParameterError(f"{key}.min", "must be < max")
+    return np.linspace(spec["min"], spec["max"], n) if n > 1 else np.array([spec["min"]], float)
+
+
+@dataclass(frozen=True)
+class ShapeGrid:
+    """Tip inertias over a (k1, k2) grid for one shape model."""
+
+    k1: np.ndarray
+    k2: np.ndarray
+    Ix: np.ndarray
+    Iy: np.ndarray
+    Iz: np.ndarray
+    realisable: np.ndarray
+
+    @classmethod
+    def build(cls, k1, k2, mass: float, density: float, model: str) -> ShapeGrid:
+        k1, k2 = np.broadcast_arrays(np.asarray(k1, float), np.asarray(k2, float))
+        ix, iy, iz = tip_inertia(k1, k2, mass, density, model)
+        return cls(k1, k2, ix, iy, iz, realisable_k(k1, k2))
+
+
+def barred_arrays(case: Case, Ix, Iy, Iz) -> dict:
+    """Eq 14 for arrays of tip inertias, the rest of ``case`` fixed."""
+    bar = barred(case)
+    ae = case.A * case.epsilon
+    iy = np.asarray(Iy, float) / ae
+    with np.errstate(invalid="ignore", divide="ignore"):
+        gamma = np.sqrt(bar.K_y / iy)
+    return {
+        "Ix": np.asarray(Ix, float) / ae, "Iy": iy, "Iz": np.asarray(Iz, float) / ae,
+        "C": np.full(iy.shape, bar.C), "gamma": gamma, "epsilon": np.full(iy.shape, bar.epsilon),
+    }
+
+
+def kbm_map(case: Case, grid: ShapeGrid, model: str, variant: str) -> pd.DataFrame:
+    """The paper's perturbation measure (RMS of the short-term coefficients) over a grid."""
+    bar = barred_arrays(case, grid.Ix, grid.Iy, grid.Iz)
+    ini = vars(barred_initial(case))
+    ok = grid.realisable
+    safe = {k: np.where(ok, v, 1.0) for k, v in bar.items()}  # placeholders, masked below
+    sol = kbm.solve(safe, ini, variant)
+    rms = sol.rms()
+    flags = np.where(ok, np.asarray(sol.reason, dtype=object), "not realisable")
+    bad = ~ok | np.asarray(sol.mask, bool)
+    df = pd.DataFrame({
+        "k1": grid.k1.ravel(), "k2": grid.k2.ravel(), "shape_model": model, "variant": variant,
+        "Ix": grid.Ix.ravel(), "Iy": grid.Iy.ravel(), "Iz": grid.Iz.ravel(),
+        "gamma": bar["gamma"].ravel(),
+    })
+    for key in ("rms_wx", "rms_wy", "rms_wz", "rms_alpha"):
+        df[key] = np.where(bad, np.nan, np.broadcast_to(rms[key], bad.shape)).ravel()
+    df["flags"] = np.asarray(flags, dtype=str).ravel()
+    return df
+
+
+def map_chunk(case: Case, sweep: dict, i: int, n: int) -> pd.DataFrame:
+    """Chunk i of n (1-based) of the KBM map: round-robin over (model, variant, k1 row)."""
+    k1 = axis(sweep["k1"], "sweep.k1")
+    k2 = axis(sweep["k2"], "sweep.k2")
+    tasks = [(m, v, j) for m in sweep["shape_models"] for v in sweep["variants"]
+             for j in range(len(k1))]
+    frames = []
+    mine = tasks[i - 1 :: n]
+    for done, (model, variant, j) in enumerate(mine, 1):
+        grid = ShapeGrid.build(k1[j], k2, sweep["mass"], sweep["density"], model)
+        frames.append(kbm_map(case, grid, model, variant))
+        if done % 50 == 0 or done == len(mine):
+            log.info("chunk %d/%d: %d of %d rows done", i, n, done, len(mine))
+    return pd.concat(frames, ignore_index=True) if frames else empty_map()
+
+
+def empty_map() -> pd.DataFrame:
+    return pd.DataFrame({c: pd.Series(dtype=float) for c in MAP_COLUMNS}).astype(
+        {"shape_model": str, "variant": str, "flags": str}
+    )
+
+
+def gather(frames: list[pd.DataFrame]) -> pd.DataFrame:
+    """Concatenate chunks into one deterministic, sorted table."""
+    df = pd.concat(frames, ignore_index=True)
+    return df.sort_values(["shape_model", "variant", "k1", "k2"], ignore_index=True)
+
+
+def cut(case: Case, sweep: dict) -> pd.DataFrame:
+    """Fig 4: the line k1 = 0 on the fine k2 grid, every model and variant."""
+    k2 = axis(sweep["cut_k2"], "sweep.cut_k2")
+    frames = []
+    for model in sweep["shape_models"]:
+        grid = ShapeGrid.build(0.0, k2, sweep["mass"], sweep["density"], model)
+        for variant in sweep["variants"]:
+            frames.append(kbm_map(case, grid, model, variant))
+    return gather(frames)
+
+
+def local_minima(k2: np.ndarray, rms: np.ndarray) -> list[dict]:
+    """Interior local minima of rms(k2), refined by a parabola through the three samples."""
+    out = []
+    for j in range(1, len(k2) - 1):
+        y0, y1, y2 = rms[j - 1], rms[j], rms[j + 1]
+        if not np.all(np.isfinite([y0, y1, y2])) or not (y1 < y0 and y1 <= y2):
+            continue
+        h = k2[j + 1] - k2[j]
+        denom = y0 - 2 * y1 + y2
+        shift = 0.5 * h * (y0 - y2) / denom if denom > 0 else 0.0
+        out.append({"k2": float(k2[j] + shift), "rms": float(y1 - (y0 - y2) * shift / (4 * h))
+                    if denom > 0 else float(y1), "index": j})
+    return out
+
+
+def minima_table(case: Case, cut_df: pd.DataFrame, sweep: dict) -> dict:
+    """``minimum.json``: every local minimum of rms_wx along k1 = 0, per model and variant."""
+    from dualspin.shapes import EQ63_ANCHOR
+
+    res = {"paper": {"k2": EQ63_ANCHOR["k2"], "inertia": list(EQ63_ANCHOR["inertia"])},
+           "minima": []}
+    for (model, variant), g in cut_df.groupby(["shape_model", "variant"], sort=True):
+        g = g.sort_values("k2")
+        for m in local_minima(g.k2.to_numpy(), g.rms_wx.to_numpy()):
+            ii = [float(v) for v in tip_inertia(0.0, m["k2"], sweep["mass"], sweep["density"],
+                                                model)]
+            bar = barred_arrays(case, *ii)
+            res["minima"].append({
+                "variant": variant, "shape": model, "k2": m["k2"], "inertia": ii,
+                "gamma": float(bar["gamma"]), "rms": m["rms"],
+                "distance_to_paper": abs(m["k2"] - EQ63_ANCHOR["k2"]),
+            })
+    return res
+
+
+def numerical_map_chunk(case: Case, sweep: dict, spec: dict, rtol: float, atol: float,
+                        i: int, n: int) -> pd.DataFrame:
+    """Chunk i of n of the numerical map: full equations (batched) against each KBM variant.
+
+    Error measure: max over tau in [0, tau_end] of |wx_bar(solution) - wx_bar(numerical)|
+    divided by max |wx_bar(numerical)|.
+    """
+    from dualspin import batch
+    from dualspin.integrate import time_grid
+    from dualspin.scaling import omega_z_prime, to_barred
+
+    k1 = axis(spec["k1"], "numerical_map.k1")
+    k2 = axis(spec["k2"], "numerical_map.k2")
+    K1, K2 = (a.ravel()[i - 1 :: n] for a in np.meshgrid(k1, k2, indexing="ij"))
+    model = spec["shape_model"]
+    grid = ShapeGrid.build(K1, K2, sweep["mass"], sweep["density"], model)
+    tau = time_grid(spec["tau_end"], spec["dtau"], key="numerical_map.tau_end")
+    t = tau / omega_z_prime(case)
+    cases = [case.with_tip(a, b, c) for a, b, c in zip(grid.Ix, grid.Iy, grid.Iz, strict=True)]
+    ok = grid.realisable
+    run = [c for c, good in zip(cases, ok, strict=True) if good]
+    log.info("chunk %d/%d: integrating %d trajectories", i, n, len(run))
+    status = np.where(ok, "", "not realisable").astype(object)
+    wx_num = np.full((len(cases), len(tau)), np.nan)
+    if run:
+        y, st = batch.integrate_batch(batch.params_from_cases(run), batch.y0_from_cases(run), t,
+                                      rtol=rtol, atol=atol, return_status=True)
+        idx = np.flatnonzero(ok)
+        for j, c in enumerate(run):
+            wx_num[idx[j]] = to_barred(c, t, y[j])[1][0]
+            if st[j] != 0:
+                status[idx[j]] = f"integration failed (status {int(st[j])})"
+    bar = barred_arrays(case, np.where(ok, grid.Ix, 1.0), np.where(ok, grid.Iy, 1.0),
+                        np.where(ok, grid.Iz, 1.0))
+    ini = vars(barred_initial(case))
+    amp = np.nanmax(np.abs(wx_num), axis=1)
+    df = pd.DataFrame({"k1": K1, "k2": K2, "shape_model": model, "Ix": grid.Ix, "Iy": grid.Iy,
+                       "Iz": grid.Iz, "gamma": bar["gamma"]})
+    for variant in kbm.VARIANTS:
+        sol = kbm.solve(bar, ini, variant)
+        wx = np.asarray(sol.evaluate(tau)["wx_bar"])
+        err = np.max(np.abs(wx - wx_num), axis=1) / amp
+        df[f"err_{variant}"] = np.where(np.asarray(sol.mask) | ~ok, np.nan, err)
+        if variant == "derived":
+            wx0 = np.asarray(sol.unperturbed(tau)["wx_bar"])
+            df["err_unperturbed"] = np.where(ok, np.max(np.abs(wx0 - wx_num), axis=1) / amp,
+                                             np.nan)
+            reason = np.asarray(sol.reason, dtype=object)
+            status = np.where((status == "") & np.asarray(sol.mask), reason, status)
+    df["status"] = status.astype(str)
+    log.info("chunk %d/%d done", i, n)
+    return df

@@ -1,0 +1,130 @@
+# The paper's Figs 3-8 and the figures beyond the paper; each rule draws one figure from tables.
+
+
+rule fig3:
+    input:
+        table="results/sweep/kbm_map.parquet",
+        style=STYLE,
+    output:
+        pdf="paper_figures/fig3.pdf",
+        png=report("paper_figures/fig3.png", caption="../report/fig3.rst", category="Figs 3-4"),
+        info="results/figures/fig3.json",
+    params:
+        figures=config["figures"],
+        code=figure_digest("fig3"),
+    log:
+        "logs/figures/fig3.log",
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/figure.py"
+
+
+rule fig4:
+    input:
+        table="results/sweep/cut_k1_0.parquet",
+        minimum="results/sweep/minimum.json",
+        style=STYLE,
+    output:
+        pdf="paper_figures/fig4.pdf",
+        png=report("paper_figures/fig4.png", caption="../report/fig4.rst", category="Figs 3-4"),
+        info="results/figures/fig4.json",
+    params:
+        figures=config["figures"],
+        code=figure_digest("fig4"),
+    log:
+        "logs/figures/fig4.log",
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/figure.py"
+
+
+rule fig5_8:
+    input:
+        table=f"results/validation/comparison_{CASE_NAME}_figure.parquet",
+        style=STYLE,
+    output:
+        pdf="paper_figures/fig{n}.pdf",
+        png=report("paper_figures/fig{n}.png", caption="../report/fig5_8.rst", category="Figs 5-8"),
+        info="results/figures/fig{n}.json",
+    wildcard_constraints:
+        n="[5-8]",
+    params:
+        figures=config["figures"],
+        code=figure_digest("fig5_8"),
+    log:
+        "logs/figures/fig{n}.log",
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/figure.py"
+
+
+rule fig_validity:
+    input:
+        numerical="results/sweep/numerical_map.parquet",
+        table="results/sweep/kbm_map.parquet",
+        style=STYLE,
+    output:
+        pdf="results/figures/fig_validity.pdf",
+        png=report("results/figures/fig_validity.png", caption="../report/fig_validity.rst",
+                   category="Beyond the paper"),
+        info="results/figures/fig_validity.json",
+    params:
+        figures=config["figures"],
+        code=figure_digest("fig_validity"),
+    log:
+        "logs/figures/fig_validity.log",
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/figure.py"
+
+
+rule fig_epsilon:
+    input:
+        table="results/validation/epsilon_study.csv",
+        slopes="results/validation/epsilon_slopes.csv",
+        style=STYLE,
+    output:
+        pdf="results/figures/fig_epsilon.pdf",
+        png=report("results/figures/fig_epsilon.png", caption="../report/fig_epsilon.rst",
+                   category="Beyond the paper"),
+        info="results/figures/fig_epsilon.json",
+    params:
+        figures=config["figures"],
+        code=figure_digest("fig_epsilon"),
+    log:
+        "logs/figures/fig_epsilon.log",
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/figure.py"
+
+
+rule fig_pointing:
+    input:
+        table=f"results/validation/comparison_{CASE_NAME}_figure.parquet",
+        nutation="results/pointing/nutation_map.parquet",
+        style=STYLE,
+    output:
+        pdf="results/figures/fig_pointing.pdf",
+        png=report("results/figures/fig_pointing.png", caption="../report/fig_pointing.rst",
+                   category="Beyond the paper"),
+        info="results/figures/fig_pointing.json",
+    params:
+        figures=config["figures"],
+        code=figure_digest("fig_pointing"),
+    log:
+        "logs/figures/fig_pointing.log",
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/figure.py"
+
+
+ALL_OUTPUTS += expand("paper_figures/fig{n}.{ext}", n=range(3, 9), ext=("pdf", "png"))
+ALL_OUTPUTS += expand(
+    "results/figures/fig_{name}.png", name=("validity", "epsilon", "pointing")
+)

@@ -1,0 +1,100 @@
+# Figs 3-4: the KBM perturbation map over the tip shape, and its numerical check.
+
+
+rule sweep_chunk:
+    output:
+        table="results/sweep/chunks/{scatteritem}.parquet",
+    params:
+        case=config["case"],
+        sweep=config["sweep"],
+        code=PKG_DIGEST,
+    log:
+        "logs/sweep_chunk/{scatteritem}.log",
+    benchmark:
+        "benchmarks/sweep_chunk/{scatteritem}.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/sweep_chunk.py"
+
+
+rule sweep_gather:
+    input:
+        chunks=gather.sweep("results/sweep/chunks/{scatteritem}.parquet"),
+    output:
+        table="results/sweep/kbm_map.parquet",
+    log:
+        "logs/sweep_gather.log",
+    benchmark:
+        "benchmarks/sweep_gather.tsv"
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/sweep_gather.py"
+
+
+rule sweep_cut:
+    output:
+        table="results/sweep/cut_k1_0.parquet",
+        minimum="results/sweep/minimum.json",
+    params:
+        case=config["case"],
+        sweep=config["sweep"],
+        code=PKG_DIGEST,
+    log:
+        "logs/sweep_cut.log",
+    benchmark:
+        "benchmarks/sweep_cut.tsv"
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/sweep_cut.py"
+
+
+rule numerical_map_chunk:
+    input:
+        verdict="results/validation/integrators_verdict.json",
+    output:
+        table="results/sweep/numerical_chunks/{scatteritem}.parquet",
+    params:
+        case=config["case"],
+        sweep=config["sweep"],
+        numerical_map=config["numerical_map"],
+        integrator=config["integrator"],
+        code=PKG_DIGEST,
+    log:
+        "logs/numerical_map_chunk/{scatteritem}.log",
+    benchmark:
+        "benchmarks/numerical_map_chunk/{scatteritem}.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/numerical_map_chunk.py"
+
+
+rule numerical_map_gather:
+    input:
+        chunks=gather.numerical("results/sweep/numerical_chunks/{scatteritem}.parquet"),
+    output:
+        table="results/sweep/numerical_map.parquet",
+    log:
+        "logs/numerical_map_gather.log",
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/sweep_gather.py"
+
+
+ALL_OUTPUTS += [
+    "results/sweep/kbm_map.parquet",
+    "results/sweep/minimum.json",
+    "results/sweep/numerical_map.parquet",
+]

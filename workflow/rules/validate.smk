@@ -1,0 +1,101 @@
+# Integrator validation, the closed form against the full equations (Figs 5-8), order of accuracy.
+
+
+rule validate_integrators:
+    output:
+        table="results/validation/integrators.csv",
+        verdict="results/validation/integrators_verdict.json",
+    params:
+        cases=list(VALIDATION_CASES.values()),
+        validation=config["validation"],
+        code=PKG_DIGEST,
+    log:
+        "logs/validate_integrators.log",
+    benchmark:
+        "benchmarks/validate_integrators.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=20,
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/validate_integrators.py"
+
+
+rule comparison:
+    input:
+        verdict="results/validation/integrators_verdict.json",
+    output:
+        table="results/validation/comparison_{case}_{window}.parquet",
+    wildcard_constraints:
+        window="figure|long",
+    params:
+        case=lambda w: VALIDATION_CASES[w.case],
+        tau_end=lambda w: config["paper_case"][f"{w.window}_tau_end"],
+        dtau=config["paper_case"]["dtau"],
+        integrator=config["integrator"],
+        boresight=config["pointing"]["boresight"],
+        code=PKG_DIGEST,
+    log:
+        "logs/comparison/{case}_{window}.log",
+    benchmark:
+        "benchmarks/comparison/{case}_{window}.tsv"
+    resources:
+        mem_mb=2000,
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/comparison.py"
+
+
+rule fit_metrics:
+    input:
+        figure=f"results/validation/comparison_{CASE_NAME}_figure.parquet",
+        long=f"results/validation/comparison_{CASE_NAME}_long.parquet",
+    output:
+        fit="results/validation/fit_metrics.csv",
+        fit_long="results/validation/fit_metrics_long.csv",
+        frequencies="results/validation/frequencies.csv",
+    params:
+        case=config["case"],
+        code=PKG_DIGEST,
+    log:
+        "logs/fit_metrics.log",
+    benchmark:
+        "benchmarks/fit_metrics.tsv"
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/fit_metrics.py"
+
+
+rule epsilon_study:
+    input:
+        verdict="results/validation/integrators_verdict.json",
+    output:
+        table="results/validation/epsilon_study.csv",
+        slopes="results/validation/epsilon_slopes.csv",
+    params:
+        case=config["case"],
+        study=config["epsilon_study"],
+        integrator=config["integrator"],
+        code=PKG_DIGEST,
+    log:
+        "logs/epsilon_study.log",
+    benchmark:
+        "benchmarks/epsilon_study.tsv"
+    resources:
+        mem_mb=2000,
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/epsilon_study.py"
+
+
+ALL_OUTPUTS += [
+    "results/validation/integrators.csv",
+    "results/validation/fit_metrics.csv",
+    "results/validation/frequencies.csv",
+    "results/validation/epsilon_slopes.csv",
+]

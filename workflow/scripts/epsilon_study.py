@@ -1,0 +1,21 @@
+"""Order of accuracy in epsilon (barred parameters and initial state held fixed)."""
+
+import logging
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from snakemake.iocontainers import snakemake
+
+from dualspin.integrate import Integrator
+from dualspin.io import write_table
+from dualspin.parameters import load_case
+from dualspin.validation import epsilon_slopes, epsilon_study
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+s = snakemake.params.study
+table = epsilon_study(
+    load_case(snakemake.params.case), s["epsilons"], s["tau_window"], s["dtau"],
+    Integrator(**snakemake.params.integrator),
+)
+write_table(table, snakemake.output.table)
+write_table(epsilon_slopes(table), snakemake.output.slopes)

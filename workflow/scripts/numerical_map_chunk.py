@@ -1,0 +1,20 @@
+"""One chunk of the numerical validity map (full equations vs KBM)."""
+
+import logging
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from snakemake.iocontainers import snakemake
+
+from dualspin.io import write_table
+from dualspin.parameters import load_case
+from dualspin.sweep import numerical_map_chunk
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+i, n = map(int, snakemake.wildcards.scatteritem.split("-of-"))
+integ = snakemake.params.integrator
+table = numerical_map_chunk(
+    load_case(snakemake.params.case), snakemake.params.sweep, snakemake.params.numerical_map,
+    integ["rtol"], integ["atol"], i, n,
+)
+write_table(table, snakemake.output.table)

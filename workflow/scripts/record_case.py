@@ -1,0 +1,18 @@
+"""Write one case's .rrd recording from its comparison table."""
+
+import logging
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from snakemake.iocontainers import snakemake
+
+from dualspin.io import read_table
+from dualspin.parameters import load_case
+from dualspin.recording import write_recording
+from dualspin.validation import recording_inputs
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+traj, overlays = recording_inputs(read_table(snakemake.input.table))
+props = {"integrator": snakemake.params.integrator, "pipeline": {"code": snakemake.params.code}}
+write_recording(snakemake.output.rrd, load_case(snakemake.params.case), traj, overlays,
+                properties=props)

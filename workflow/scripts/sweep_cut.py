@@ -1,0 +1,17 @@
+"""Fig 4 data: the cut k1 = 0 and its local minima."""
+
+import logging
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from snakemake.iocontainers import snakemake
+
+from dualspin.io import write_json, write_table
+from dualspin.parameters import load_case
+from dualspin.sweep import cut, minima_table
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+case = load_case(snakemake.params.case)
+table = cut(case, snakemake.params.sweep)
+write_table(table, snakemake.output.table)
+write_json(minima_table(case, table, snakemake.params.sweep), snakemake.output.minimum)

@@ -1,0 +1,15 @@
+"""Gather sweep chunks into one sorted table."""
+
+import logging
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from snakemake.iocontainers import snakemake
+
+from dualspin.io import read_table, write_table
+from dualspin.sweep import gather
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+table = gather([read_table(p) for p in snakemake.input.chunks])
+logging.info("%d rows from %d chunks", len(table), len(snakemake.input.chunks))
+write_table(table, snakemake.output.table)
