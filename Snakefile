@@ -13,6 +13,12 @@ report: "workflow/report/workflow.rst"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/derive.smk"
+include: "workflow/rules/sweep.smk"
+include: "workflow/rules/validate.smk"
+include: "workflow/rules/pointing.smk"
+include: "workflow/rules/rrd.smk"
+include: "workflow/rules/figures.smk"
+include: "workflow/rules/report.smk"
 
 
 rule all:

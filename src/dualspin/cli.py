@@ -128,7 +128,9 @@ def _kbm(args) -> None:
         return
     out = check_table_suffix(args.out)
     tau = time_grid(args.tau_end, args.dtau, key="--tau-end")
-    write_table(pd.DataFrame({"tau": tau, **sol.evaluate(tau)}), out)
+    ev = sol.evaluate(tau)
+    cols = ("wx_bar", "wy_bar", "wz_bar", "alpha_bar")
+    write_table(pd.DataFrame({"tau": tau, **{c: ev[c] for c in cols}}), out)
 
 
 def _view(args) -> None:

@@ -22,8 +22,19 @@ from dualspin.shapes import realisable_k, tip_inertia
 log = logging.getLogger(__name__)
 
 MAP_COLUMNS = (
-    "k1", "k2", "shape_model", "variant", "Ix", "Iy", "Iz", "gamma",
-    "rms_wx", "rms_wy", "rms_wz", "rms_alpha", "flags",
+    "k1",
+    "k2",
+    "shape_model",
+    "variant",
+    "Ix",
+    "Iy",
+    "Iz",
+    "gamma",
+    "rms_wx",
+    "rms_wy",
+    "rms_wz",
+    "rms_alpha",
+    "flags",
 )
 
 
@@ -63,8 +74,12 @@ def barred_arrays(case: Case, Ix, Iy, Iz) -> dict:
     with np.errstate(invalid="ignore", divide="ignore"):
         gamma = np.sqrt(bar.K_y / iy)
     return {
-        "Ix": np.asarray(Ix, float) / ae, "Iy": iy, "Iz": np.asarray(Iz, float) / ae,
-        "C": np.full(iy.shape, bar.C), "gamma": gamma, "epsilon": np.full(iy.shape, bar.epsilon),
+        "Ix": np.asarray(Ix, float) / ae,
+        "Iy": iy,
+        "Iz": np.asarray(Iz, float) / ae,
+        "C": np.full(iy.shape, bar.C),
+        "gamma": gamma,
+        "epsilon": np.full(iy.shape, bar.epsilon),
     }
 
 
@@ -78,11 +93,18 @@ def kbm_map(case: Case, grid: ShapeGrid, model: str, variant: str) -> pd.DataFra
     rms = sol.rms()
     flags = np.where(ok, np.asarray(sol.reason, dtype=object), "not realisable")
     bad = ~ok | np.asarray(sol.mask, bool)
-    df = pd.DataFrame({
-        "k1": grid.k1.ravel(), "k2": grid.k2.ravel(), "shape_model": model, "variant": variant,
-        "Ix": grid.Ix.ravel(), "Iy": grid.Iy.ravel(), "Iz": grid.Iz.ravel(),
-        "gamma": bar["gamma"].ravel(),
-    })
+    df = pd.DataFrame(
+        {
+            "k1": grid.k1.ravel(),
+            "k2": grid.k2.ravel(),
+            "shape_model": model,
+            "variant": variant,
+            "Ix": grid.Ix.ravel(),
+            "Iy": grid.Iy.ravel(),
+            "Iz": grid.Iz.ravel(),
+            "gamma": bar["gamma"].ravel(),
+        }
+    )
     for key in ("rms_wx", "rms_wy", "rms_wz", "rms_alpha"):
         df[key] = np.where(bad, np.nan, np.broadcast_to(rms[key], bad.shape)).ravel()
     df["flags"] = np.asarray(flags, dtype=str).ravel()
@@ -93,8 +115,9 @@ def map_chunk(case: Case, sweep: dict, i: int, n: int) -> pd.DataFrame:
     """Chunk i of n (1-based) of the KBM map: round-robin over (model, variant, k1 row)."""
     k1 = axis(sweep["k1"], "sweep.k1")
     k2 = axis(sweep["k2"], "sweep.k2")
-    tasks = [(m, v, j) for m in sweep["shape_models"] for v in sweep["variants"]
-             for j in range(len(k1))]
+    tasks = [
+        (m, v, j) for m in sweep["shape_models"] for v in sweep["variants"] for j in range(len(k1))
+    ]
     frames = []
     mine = tasks[i - 1 :: n]
     for done, (model, variant, j) in enumerate(mine, 1):
@@ -114,7 +137,8 @@ def empty_map() -> pd.DataFrame:
 def gather(frames: list[pd.DataFrame]) -> pd.DataFrame:
     """Concatenate chunks into one deterministic, sorted table."""
     df = pd.concat(frames, ignore_index=True)
-    return df.sort_values(["shape_model", "variant", "k1", "k2"], ignore_index=True)
+    keys = [k for k in ("shape_model", "variant", "k1", "k2") if k in df.columns]
+    return df.sort_values(keys, ignore_index=True, kind="stable")
 
 
 def cut(case: Case, sweep: dict) -> pd.DataFrame:
@@ -138,8 +162,13 @@ def local_minima(k2: np.ndarray, rms: np.ndarray) -> list[dict]:
         h = k2[j + 1] - k2[j]
         denom = y0 - 2 * y1 + y2
         shift = 0.5 * h * (y0 - y2) / denom if denom > 0 else 0.0
-        out.append({"k2": float(k2[j] + shift), "rms": float(y1 - (y0 - y2) * shift / (4 * h))
-                    if denom > 0 else float(y1), "index": j})
+        out.append(
+            {
+                "k2": float(k2[j] + shift),
+                "rms": float(y1 - (y0 - y2) * shift / (4 * h)) if denom > 0 else float(y1),
+                "index": j,
+            }
+        )
     return out
 
 
@@ -147,24 +176,34 @@ def minima_table(case: Case, cut_df: pd.DataFrame, sweep: dict) -> dict:
     """``minimum.json``: every local minimum of rms_wx along k1 = 0, per model and variant."""
     from dualspin.shapes import EQ63_ANCHOR
 
-    res = {"paper": {"k2": EQ63_ANCHOR["k2"], "inertia": list(EQ63_ANCHOR["inertia"])},
-           "minima": []}
+    res = {
+        "paper": {"k2": EQ63_ANCHOR["k2"], "inertia": list(EQ63_ANCHOR["inertia"])},
+        "minima": [],
+    }
     for (model, variant), g in cut_df.groupby(["shape_model", "variant"], sort=True):
         g = g.sort_values("k2")
         for m in local_minima(g.k2.to_numpy(), g.rms_wx.to_numpy()):
-            ii = [float(v) for v in tip_inertia(0.0, m["k2"], sweep["mass"], sweep["density"],
-                                                model)]
+            ii = [
+                float(v) for v in tip_inertia(0.0, m["k2"], sweep["mass"], sweep["density"], model)
+            ]
             bar = barred_arrays(case, *ii)
-            res["minima"].append({
-                "variant": variant, "shape": model, "k2": m["k2"], "inertia": ii,
-                "gamma": float(bar["gamma"]), "rms": m["rms"],
-                "distance_to_paper": abs(m["k2"] - EQ63_ANCHOR["k2"]),
-            })
+            res["minima"].append(
+                {
+                    "variant": variant,
+                    "shape": model,
+                    "k2": m["k2"],
+                    "inertia": ii,
+                    "gamma": float(bar["gamma"]),
+                    "rms": m["rms"],
+                    "distance_to_paper": abs(m["k2"] - EQ63_ANCHOR["k2"]),
+                }
+            )
     return res
 
 
-def numerical_map_chunk(case: Case, sweep: dict, spec: dict, rtol: float, atol: float,
-                        i: int, n: int) -> pd.DataFrame:
+def numerical_map_chunk(
+    case: Case, sweep: dict, spec: dict, rtol: float, atol: float, i: int, n: int
+) -> pd.DataFrame:
     """Chunk i of n of the numerical map: full equations (batched) against each KBM variant.
 
     Error measure: max over tau in [0, tau_end] of |wx_bar(solution) - wx_bar(numerical)|
@@ -188,19 +227,35 @@ def numerical_map_chunk(case: Case, sweep: dict, spec: dict, rtol: float, atol: 
     status = np.where(ok, "", "not realisable").astype(object)
     wx_num = np.full((len(cases), len(tau)), np.nan)
     if run:
-        y, st = batch.integrate_batch(batch.params_from_cases(run), batch.y0_from_cases(run), t,
-                                      rtol=rtol, atol=atol, return_status=True)
+        y, st = batch.integrate_batch(
+            batch.params_from_cases(run),
+            batch.y0_from_cases(run),
+            t,
+            rtol=rtol,
+            atol=atol,
+            return_status=True,
+        )
         idx = np.flatnonzero(ok)
         for j, c in enumerate(run):
             wx_num[idx[j]] = to_barred(c, t, y[j])[1][0]
             if st[j] != 0:
                 status[idx[j]] = f"integration failed (status {int(st[j])})"
-    bar = barred_arrays(case, np.where(ok, grid.Ix, 1.0), np.where(ok, grid.Iy, 1.0),
-                        np.where(ok, grid.Iz, 1.0))
+    bar = barred_arrays(
+        case, np.where(ok, grid.Ix, 1.0), np.where(ok, grid.Iy, 1.0), np.where(ok, grid.Iz, 1.0)
+    )
     ini = vars(barred_initial(case))
     amp = np.nanmax(np.abs(wx_num), axis=1)
-    df = pd.DataFrame({"k1": K1, "k2": K2, "shape_model": model, "Ix": grid.Ix, "Iy": grid.Iy,
-                       "Iz": grid.Iz, "gamma": bar["gamma"]})
+    df = pd.DataFrame(
+        {
+            "k1": K1,
+            "k2": K2,
+            "shape_model": model,
+            "Ix": grid.Ix,
+            "Iy": grid.Iy,
+            "Iz": grid.Iz,
+            "gamma": bar["gamma"],
+        }
+    )
     for variant in kbm.VARIANTS:
         sol = kbm.solve(bar, ini, variant)
         wx = np.asarray(sol.evaluate(tau)["wx_bar"])
@@ -208,10 +263,71 @@ def numerical_map_chunk(case: Case, sweep: dict, spec: dict, rtol: float, atol: 
         df[f"err_{variant}"] = np.where(np.asarray(sol.mask) | ~ok, np.nan, err)
         if variant == "derived":
             wx0 = np.asarray(sol.unperturbed(tau)["wx_bar"])
-            df["err_unperturbed"] = np.where(ok, np.max(np.abs(wx0 - wx_num), axis=1) / amp,
-                                             np.nan)
+            df["err_unperturbed"] = np.where(ok, np.max(np.abs(wx0 - wx_num), axis=1) / amp, np.nan)
             reason = np.asarray(sol.reason, dtype=object)
             status = np.where((status == "") & np.asarray(sol.mask), reason, status)
     df["status"] = status.astype(str)
     log.info("chunk %d/%d done", i, n)
     return df
+
+
+def nutation_map(case: Case, sweep: dict, model: str, tau_end: float, dtau: float) -> pd.DataFrame:
+    """Peak nutation angle over tau in [0, tau_end] from the KBM series, over (k1, k2).
+
+    H in platform axes follows from the barred rates and alpha, alpha' (Eq 14 back to SI, the
+    rotor's inertial momentum constant by Eq 20), so no integration is needed.
+    """
+    from dualspin import eom
+    from dualspin.integrate import time_grid
+    from dualspin.pointing import nutation_angle
+    from dualspin.scaling import omega_z_prime
+
+    k1 = axis(sweep["k1"], "sweep.k1")
+    k2 = axis(sweep["k2"], "sweep.k2")
+    tau = time_grid(tau_end, dtau, key="pointing.map_tau_end")
+    ini = vars(barred_initial(case))
+    wzp, eps = omega_z_prime(case), case.epsilon
+    frames = []
+    for variant in sweep["variants"]:
+        for k1j in k1:
+            grid = ShapeGrid.build(k1j, k2, sweep["mass"], sweep["density"], model)
+            ok = grid.realisable
+            ix, iy, iz = (np.where(ok, v, 1.0) for v in (grid.Ix, grid.Iy, grid.Iz))
+            bar = barred_arrays(case, ix, iy, iz)
+            sol = kbm.solve(bar, ini, variant)
+            ev = sol.evaluate(tau)
+            wz = ev["wz_bar"] * wzp * eps
+            state = np.stack(
+                [
+                    ev["wx_bar"] * wzp * eps,
+                    ev["wy_bar"] * wzp * eps,
+                    wz,
+                    case.A * wzp / case.I_r - wz,
+                    ev["alpha_bar"],
+                    ev["alpha_p_bar"] * wzp,
+                ]
+            )
+            p = eom.Params(
+                case.A, case.C, case.I_r, case.K_y, ix[:, None], iy[:, None], iz[:, None], 0.0
+            )
+            peak = np.degrees(np.max(nutation_angle(eom.angular_momentum(state, p)), axis=-1))
+            bad = ~ok | np.asarray(sol.mask)
+            flags = np.where(ok, np.asarray(sol.reason, dtype=object), "not realisable")
+            frames.append(
+                pd.DataFrame(
+                    {
+                        "k1": grid.k1,
+                        "k2": grid.k2,
+                        "shape_model": model,
+                        "variant": variant,
+                        "Ix": grid.Ix,
+                        "Iy": grid.Iy,
+                        "Iz": grid.Iz,
+                        "gamma": bar["gamma"],
+                        "peak_nutation_deg": np.where(bad, np.nan, peak),
+                        "flags": np.asarray(flags, dtype=str),
+                    }
+                )
+            )
+        log.info("nutation map: variant %s done", variant)
+    return gather(frames)

@@ -42,11 +42,27 @@ def integrator_convergence(case: Case, methods, rtols, t_end: float, dt: float) 
             secs = time.perf_counter() - t0
             diff = max(float(np.max(np.abs(df[c] - ref[c]))) / amp[c] for c in STATE_COLUMNS)
             drift = invariant_drift(df)
-            rows.append({"case": case.name, "method": method, "rtol": rtol, "atol": rtol * 1e-2,
-                         "max_rel_diff": diff, "drift_H": drift["H_norm"],
-                         "drift_energy": drift["energy"], "seconds": secs})
-            log.info("%s %s rtol=%g: diff %.3g, drift H %.3g E %.3g", case.name, method, rtol,
-                     diff, drift["H_norm"], drift["energy"])
+            rows.append(
+                {
+                    "case": case.name,
+                    "method": method,
+                    "rtol": rtol,
+                    "atol": rtol * 1e-2,
+                    "max_rel_diff": diff,
+                    "drift_H": drift["H_norm"],
+                    "drift_energy": drift["energy"],
+                    "seconds": secs,
+                }
+            )
+            log.info(
+                "%s %s rtol=%g: diff %.3g, drift H %.3g E %.3g",
+                case.name,
+                method,
+                rtol,
+                diff,
+                drift["H_norm"],
+                drift["energy"],
+            )
     return pd.DataFrame(rows)
 
 
@@ -55,16 +71,24 @@ def verdict(table: pd.DataFrame, agreement_factor: float, drift_bound: float) ->
     failures = []
     for r in table.itertuples():
         if r.max_rel_diff > agreement_factor * r.rtol:
-            failures.append(f"{r.case} {r.method} rtol={r.rtol:g}: differs from the reference by "
-                            f"{r.max_rel_diff:.3g} > {agreement_factor:g} * rtol")
+            failures.append(
+                f"{r.case} {r.method} rtol={r.rtol:g}: differs from the reference by "
+                f"{r.max_rel_diff:.3g} > {agreement_factor:g} * rtol"
+            )
     tight = table[table.rtol == table.rtol.min()]
     for r in tight.itertuples():
         for name, v in (("|H|", r.drift_H), ("T + V", r.drift_energy)):
             if v > drift_bound:
-                failures.append(f"{r.case} {r.method} rtol={r.rtol:g}: {name} drifts by {v:.3g} "
-                                f"> bound {drift_bound:g}")
-    return {"ok": not failures, "failures": failures, "agreement_factor": agreement_factor,
-            "drift_bound": drift_bound}
+                failures.append(
+                    f"{r.case} {r.method} rtol={r.rtol:g}: {name} drifts by {v:.3g} "
+                    f"> bound {drift_bound:g}"
+                )
+    return {
+        "ok": not failures,
+        "failures": failures,
+        "agreement_factor": agreement_factor,
+        "drift_bound": drift_bound,
+    }
 
 
 def require(v: dict) -> None:
@@ -73,8 +97,9 @@ def require(v: dict) -> None:
         raise ValidationFailed("integrator validation failed: " + "; ".join(v["failures"]))
 
 
-def comparison_table(case: Case, tau_end: float, dtau: float, integrator: Integrator,
-                     boresight=(1.0, 0.0, 0.0)) -> pd.DataFrame:
+def comparison_table(
+    case: Case, tau_end: float, dtau: float, integrator: Integrator, boresight=(1.0, 0.0, 0.0)
+) -> pd.DataFrame:
     """Numerical, KBM (every variant) and unperturbed solutions on one tau grid."""
     from dualspin.pointing import add_pointing_columns, nutation_from_barred, rigid_nutation_angle
 
@@ -90,17 +115,37 @@ def comparison_table(case: Case, tau_end: float, dtau: float, integrator: Integr
         for v in VARIABLES:
             out[f"{v}_{variant}"] = np.asarray(ev[v])
         if variant == "derived":
-            out["nutation_deg_derived"] = np.degrees(nutation_from_barred(
-                case, ev["wx_bar"], ev["wy_bar"], ev["wz_bar"], ev["alpha_bar"],
-                np.gradient(np.asarray(ev["alpha_bar"]), tau)))
-        if variant == "derived":
+            out["nutation_deg_derived"] = np.degrees(
+                nutation_from_barred(
+                    case,
+                    ev["wx_bar"],
+                    ev["wy_bar"],
+                    ev["wz_bar"],
+                    ev["alpha_bar"],
+                    ev["alpha_p_bar"],
+                )
+            )
             un = sol.unperturbed(tau)
             for v in VARIABLES:
                 out[f"{v}_unperturbed"] = np.asarray(un[v])
     out["nutation_deg_numerical"] = num.nutation_deg.to_numpy()
     out["nutation_deg_rigid"] = np.full(tau.shape, np.degrees(rigid_nutation_angle(case)))
-    for col in ("t", "H_norm", "energy", "pointing_deg", "omega_x", "omega_y", "omega_z",
-                "omega_s", "alpha", "alpha_dot", "q_x", "q_y", "q_z", "q_w"):
+    for col in (
+        "t",
+        "H_norm",
+        "energy",
+        "pointing_deg",
+        "omega_x",
+        "omega_y",
+        "omega_z",
+        "omega_s",
+        "alpha",
+        "alpha_dot",
+        "q_x",
+        "q_y",
+        "q_z",
+        "q_w",
+    ):
         out[col] = num[col].to_numpy()
     return pd.DataFrame(out)
 
@@ -120,11 +165,17 @@ def fit_metrics(pc: pd.DataFrame) -> pd.DataFrame:
             y = pc[f"{v}_{s}"].to_numpy()
             err = float(np.max(np.abs(y - ref)))
             p2p = float(np.ptp(y))
-            rows.append({"variable": v, "solution": s, "max_abs_err": err,
-                         "max_err_rel_amplitude": err / amp if amp > 0 else np.nan,
-                         "peak_to_peak": p2p, "peak_to_peak_numerical": p2p_ref,
-                         "peak_to_peak_excess_pct": 100 * (p2p / p2p_ref - 1)
-                         if p2p_ref > 0 else np.nan})
+            rows.append(
+                {
+                    "variable": v,
+                    "solution": s,
+                    "max_abs_err": err,
+                    "max_err_rel_amplitude": err / amp if amp > 0 else np.nan,
+                    "peak_to_peak": p2p,
+                    "peak_to_peak_numerical": p2p_ref,
+                    "peak_to_peak_excess_pct": 100 * (p2p / p2p_ref - 1) if p2p_ref > 0 else np.nan,
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -142,8 +193,12 @@ def measured_frequencies(tau, wx, wy, guess: tuple[float, float]) -> tuple[float
         c, *_ = np.linalg.lstsq(basis, z, rcond=None)
         return float(np.sum(np.abs(basis @ c - z) ** 2))
 
-    res = minimize(resid, np.asarray(guess, float), method="Nelder-Mead",
-                   options={"xatol": 1e-12, "fatol": 1e-24, "maxiter": 4000})
+    res = minimize(
+        resid,
+        np.asarray(guess, float),
+        method="Nelder-Mead",
+        options={"xatol": 1e-12, "fatol": 1e-24, "maxiter": 4000},
+    )
     return float(res.x[0]), float(res.x[1])
 
 
@@ -157,24 +212,40 @@ def frequency_table(case: Case, pc: pd.DataFrame) -> pd.DataFrame:
     guess = (1.0 + eps * float(d["xi1"]), float(d["gamma"]) + eps * float(d["psi1"]))
     n1, n2 = measured_frequencies(tau, pc.wx_bar_numerical, pc.wy_bar_numerical, guess)
     gamma = float(d["gamma"])
-    rows.append({"solution": "numerical", "precession": n1, "torsion": n2,
-                 "xi1": (n1 - 1) / eps, "psi1": (n2 - gamma) / eps})
+    rows.append(
+        {
+            "solution": "numerical",
+            "precession": n1,
+            "torsion": n2,
+            "xi1": (n1 - 1) / eps,
+            "psi1": (n2 - gamma) / eps,
+        }
+    )
     for v, sol in sols.items():
         c = sol.constants
         p = float(c.get("nu_precession", 1.0 + eps * float(c["xi1"])))
         q = float(c.get("nu_torsion", gamma + eps * float(c["psi1"])))
-        rows.append({"solution": v, "precession": p, "torsion": q,
-                     "xi1": (p - 1) / eps, "psi1": (q - gamma) / eps})
-    rows.append({"solution": "unperturbed", "precession": 1.0, "torsion": gamma,
-                 "xi1": 0.0, "psi1": 0.0})
+        rows.append(
+            {
+                "solution": v,
+                "precession": p,
+                "torsion": q,
+                "xi1": (p - 1) / eps,
+                "psi1": (q - gamma) / eps,
+            }
+        )
+    rows.append(
+        {"solution": "unperturbed", "precession": 1.0, "torsion": gamma, "xi1": 0.0, "psi1": 0.0}
+    )
     df = pd.DataFrame(rows)
     df["precession_err"] = df.precession - n1
     df["torsion_err"] = df.torsion - n2
     return df
 
 
-def epsilon_study(case: Case, epsilons, tau_window: float, dtau: float,
-                  integrator: Integrator) -> pd.DataFrame:
+def epsilon_study(
+    case: Case, epsilons, tau_window: float, dtau: float, integrator: Integrator
+) -> pd.DataFrame:
     """Max error of each solution vs epsilon, barred parameters and initial state fixed.
 
     Windows: ``fixed`` = tau in [0, tau_window]; ``inverse_eps`` = tau in [0, 1/eps].
@@ -182,8 +253,10 @@ def epsilon_study(case: Case, epsilons, tau_window: float, dtau: float,
     bar, ini = barred(case), barred_initial(case)
     rows = []
     for eps in epsilons:
-        c = replace(case_from_barred(bar, ini, eps, case.A, case.I_r, case.L),
-                    name=f"{case.name}_eps{eps:g}")
+        c = replace(
+            case_from_barred(bar, ini, eps, case.A, case.I_r, case.L),
+            name=f"{case.name}_eps{eps:g}",
+        )
         t_long = max(tau_window, 1.0 / eps)
         steps = int(round(t_long / dtau))
         num = simulate_tau(c, steps * dtau, dtau, integrator)
@@ -195,8 +268,15 @@ def epsilon_study(case: Case, epsilons, tau_window: float, dtau: float,
             for s, ev in sols.items():
                 for v in VARIABLES:
                     err = float(np.max(np.abs(np.asarray(ev[v])[sel] - num[v].to_numpy()[sel])))
-                    rows.append({"epsilon": eps, "window": window, "variant": s,
-                                 "variable": v, "max_err": err})
+                    rows.append(
+                        {
+                            "epsilon": eps,
+                            "window": window,
+                            "variant": s,
+                            "variable": v,
+                            "max_err": err,
+                        }
+                    )
         log.info("epsilon %g done (tau up to %g)", eps, t_long)
     return pd.DataFrame(rows)
 

@@ -14,7 +14,10 @@ from dualspin.validation import epsilon_slopes, epsilon_study
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 s = snakemake.params.study
 table = epsilon_study(
-    load_case(snakemake.params.case), s["epsilons"], s["tau_window"], s["dtau"],
+    load_case(snakemake.params.case),
+    s["epsilons"],
+    s["tau_window"],
+    s["dtau"],
     Integrator(**snakemake.params.integrator),
 )
 write_table(table, snakemake.output.table)

@@ -28,8 +28,9 @@ elif rule == "fig_validity":
 elif rule == "fig_epsilon":
     info = figures.fig_epsilon(read_table(inp.table), read_table(inp.slopes), **files)
 elif rule == "fig_pointing":
-    info = figures.fig_pointing(read_table(inp.table), read_table(inp.nutation), model, variant,
-                                **files)
+    info = figures.fig_pointing(
+        read_table(inp.table), read_table(inp.nutation), model, variant, **files
+    )
 else:
     raise ValueError(f"no figure for rule {rule!r}")
 logging.info("%s: %s", rule, info)

@@ -14,7 +14,12 @@ logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asc
 i, n = map(int, snakemake.wildcards.scatteritem.split("-of-"))
 integ = snakemake.params.integrator
 table = numerical_map_chunk(
-    load_case(snakemake.params.case), snakemake.params.sweep, snakemake.params.numerical_map,
-    integ["rtol"], integ["atol"], i, n,
+    load_case(snakemake.params.case),
+    snakemake.params.sweep,
+    snakemake.params.numerical_map,
+    integ["rtol"],
+    integ["atol"],
+    i,
+    n,
 )
 write_table(table, snakemake.output.table)

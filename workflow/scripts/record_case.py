@@ -14,5 +14,6 @@ from dualspin.validation import recording_inputs
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 traj, overlays = recording_inputs(read_table(snakemake.input.table))
 props = {"integrator": snakemake.params.integrator, "pipeline": {"code": snakemake.params.code}}
-write_recording(snakemake.output.rrd, load_case(snakemake.params.case), traj, overlays,
-                properties=props)
+write_recording(
+    snakemake.output.rrd, load_case(snakemake.params.case), traj, overlays, properties=props
+)

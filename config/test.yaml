@@ -1,0 +1,39 @@
+# Tiny preset for CI and pytest (merged over config/config.yaml with --configfile).
+validation_cases:
+  - config/cases/paper_eq63.yaml
+  - config/cases/far_box.yaml
+derivation:
+  printed_eom_t_end: 20.0
+sweep:
+  k1: {min: -0.9, max: 0.9, n: 7}
+  k2: {min: -0.9, max: 0.9, n: 7}
+  shape_models: [box, eq63_anchored]
+  variants: [printed, derived, improved]
+  mass: 20.0
+  density: 100.0
+  cut_k2: {min: -0.9, max: 0.9, n: 181}
+numerical_map:
+  k1: {min: -0.6, max: 0.6, n: 3}
+  k2: {min: -0.6, max: 0.6, n: 3}
+  shape_model: eq63_anchored
+  tau_end: 40.0
+  dtau: 0.5
+validation:
+  methods: [DOP853, LSODA]
+  rtols: [1.0e-6, 1.0e-8]
+  t_end: 5.0
+  dt: 0.05
+  drift_bound: 1.0e-7
+  agreement_factor: 1000.0
+paper_case:
+  figure_tau_end: 40.0
+  long_tau_end: 100.0
+  dtau: 0.5
+epsilon_study:
+  epsilons: [0.02, 0.01]
+  tau_window: 20.0
+  dtau: 0.5
+pointing:
+  boresight: [1.0, 0.0, 0.0]
+  map_tau_end: 40.0
+  map_dtau: 0.5

@@ -1,0 +1,180 @@
+"""The audit of the paper: derivation verdicts, their numerical effect, and the errata table.
+
+Ties the numerical code to the symbolic derivation: :func:`eom_audit` fails (raises
+:class:`~dualspin.errors.ValidationFailed`) when :mod:`dualspin.eom` disagrees with the
+lambdified Lagrangian derivation at random states, and :func:`kbm_audit` does the same for
+:mod:`dualspin.kbm` against the symbolic KBM coefficients.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dualspin import derivation, eom
+from dualspin.errors import ValidationFailed
+from dualspin.parameters import Case
+
+TIE_TOLERANCE = 1e-10  # relative; both sides are exact formulas evaluated in double precision
+STATUSES = ("confirmed", "differs", "incomplete", "not checkable")
+
+
+def _random_eom_points(n: int, seed: int):
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        A = rng.uniform(300, 900)
+        p = eom.Params(
+            A,
+            rng.uniform(0.5, 1.9) * A,
+            rng.uniform(50, 300),
+            rng.uniform(50, 900),
+            rng.uniform(1, 40),
+            rng.uniform(1, 40),
+            rng.uniform(1, 40),
+            rng.uniform(-1, 1),
+        )
+        y = rng.normal(size=6) * [0.2, 0.2, 0.2, 50.0, 0.3, 1.0]
+        yield p, y
+
+
+def eom_tie(n: int = 50, seed: int = 7) -> float:
+    """Max relative difference of eom.mass_matrix/forcing/rhs/H/energy from the derivation."""
+    lam = derivation.lambdified_eom()
+    worst = 0.0
+    for p, y in _random_eom_points(n, seed):
+        pairs = [
+            (eom.mass_matrix(y, p), lam.mass_matrix(y, p)),
+            (eom.forcing(y, p), lam.forcing(y, p)),
+            (eom.rhs(0.0, y, p), lam.rhs(0.0, y, p)),
+            (eom.angular_momentum(y, p), lam.angular_momentum(y, p)),
+            (eom.energy(y, p), lam.energy(y, p)),
+        ]
+        for a, b in pairs:
+            a, b = np.asarray(a, float).ravel(), np.asarray(b, float).ravel()
+            scale = max(float(np.max(np.abs(b))), 1e-300)
+            worst = max(worst, float(np.max(np.abs(a - b))) / scale)
+    return worst
+
+
+def eom_audit(case: Case, t_end: float) -> dict:
+    """Verdicts on Eqs 7-11, 15-19, 21, the printed-EOM drift, and the numeric tie."""
+    tie = eom_tie()
+    if not tie <= TIE_TOLERANCE:
+        raise ValidationFailed(
+            f"dualspin.eom disagrees with the symbolic derivation: max rel diff {tie:.3g}"
+        )
+    return {
+        "checks": derivation.eom_checks() + derivation.nondim_checks(),
+        "printed_eom_drift": derivation.printed_eom_drift(case, t_end=t_end),
+        "numeric_tie": {
+            "max_rel_diff": tie,
+            "tolerance": TIE_TOLERANCE,
+            "what": "dualspin.eom vs lambdified Lagrangian derivation",
+        },
+        "ocr_fixes": _ocr_fixes(),
+    }
+
+
+def _ocr_fixes() -> list[dict]:
+    from dualspin import paper
+
+    fixes = list(paper.OCR_FIXES)
+    try:
+        from dualspin import paper_kbm
+    except ImportError:  # pragma: no cover - the KBM transcription ships with the package
+        return fixes
+    return fixes + list(paper_kbm.OCR_FIXES)
+
+
+def kbm_audit() -> dict:
+    """Verdicts on Eqs 22-60 and the numeric tie of dualspin.kbm to the symbolic solution."""
+    from dualspin import derivation_kbm
+
+    tie = derivation_kbm.numeric_tie()
+    if not tie["max_rel_diff"] <= TIE_TOLERANCE:
+        raise ValidationFailed(f"dualspin.kbm disagrees with the symbolic KBM derivation: {tie}")
+    return {
+        "checks": derivation_kbm.kbm_checks(),
+        "numeric_tie": tie,
+        "residuals": derivation_kbm.residual_summary(),
+    }
+
+
+def _key(eq: str):
+    head = "".join(ch for ch in eq if ch.isdigit())
+    return (int(head) if head else 10**6, eq)
+
+
+def merge(*audits: dict) -> list[dict]:
+    """All verdicts, sorted by equation number; rejects unknown statuses."""
+    checks = [c for a in audits for c in a["checks"]]
+    for c in checks:
+        if c["status"] not in STATUSES:
+            raise ValidationFailed(f"equation {c['equation']}: unknown status {c['status']!r}")
+    return sorted(checks, key=lambda c: _key(str(c["equation"])))
+
+
+def _cell(text: str, limit: int = 400) -> str:
+    text = " ".join(str(text).split()).replace("|", "\\|")
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def render_errata(checks: list[dict], eom: dict, kbm: dict) -> str:
+    """``errata.md``: a referee's table of every checked equation."""
+    counts = {s: sum(c["status"] == s for c in checks) for s in STATUSES}
+    drift = eom["printed_eom_drift"]
+    lines = [
+        "# Errata: Stabb & Schlack (1993) re-derived",
+        "",
+        "Every printed equation was transcribed (`dualspin.paper`, `dualspin.paper_kbm`) and",
+        "derived again with sympy from the Lagrangian (`dualspin.derivation`,",
+        "`dualspin.derivation_kbm`). Verdicts: "
+        + ", ".join(f"{n} {s}" for s, n in counts.items())
+        + ".",
+        "",
+        "## Numerical effect of the equation-of-motion errata (paper case)",
+        "",
+        f"Integrating the printed Eqs 7-11 as printed over {drift['t_end']:g} s "
+        f"({drift['method']}, rtol {drift['rtol']:g}):",
+        "",
+        "| equations | max rel. drift of abs(H) | max rel. drift of T + V |",
+        "|---|---|---|",
+        f"| printed Eqs 7-11 | {drift['printed']['H_norm']:.3g} | "
+        f"{drift['printed']['energy']:.3g} |",
+        f"| derived (dualspin.eom) | {drift['derived']['H_norm']:.3g} | "
+        f"{drift['derived']['energy']:.3g} |",
+        "",
+        "Largest difference of the barred states between the two trajectories: "
+        + ", ".join(f"{k} {v:.3g}" for k, v in drift["max_abs_diff_barred"].items())
+        + ".",
+        "",
+        f"The library's equations agree with the derivation to "
+        f"{eom['numeric_tie']['max_rel_diff']:.2g} (relative) at random states; the KBM "
+        f"module agrees with the symbolic KBM coefficients to "
+        f"{kbm['numeric_tie']['max_rel_diff']:.2g}.",
+        "",
+        "## Equation by equation",
+        "",
+        "| Eq | verdict | printed | derived | evidence | effect |",
+        "|---|---|---|---|---|---|",
+    ]
+    for c in checks:
+        lines.append(
+            f"| {c['equation']} | **{c['status']}** | {_cell(c['printed'], 220)} | "
+            f"{_cell(c['derived'], 220)} | {_cell(c['evidence'])} | {_cell(c['effect'])} |"
+        )
+    lines += [
+        "",
+        "## OCR readings (not errata)",
+        "",
+        "| Eq | printed (OCR) | read as | reason |",
+        "|---|---|---|---|",
+    ]
+    for f in eom["ocr_fixes"]:
+        lines.append(
+            f"| {f['equation']} | {_cell(f['printed'], 120)} | "
+            f"{_cell(f['read_as'], 120)} | {_cell(f['reason'], 300)} |"
+        )
+    if kbm.get("residuals"):
+        lines += ["", "## Residual of the KBM solutions in the nondimensional equations", ""]
+        lines += [f"- {k}: {v}" for k, v in kbm["residuals"].items()]
+    return "\n".join(lines) + "\n"

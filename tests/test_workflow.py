@@ -1,0 +1,194 @@
+"""The pipeline end to end on config/test.yaml, through the Snakemake CLI (issue 7).
+
+One module-scoped run of the whole DAG in a temporary copy of the workflow; the tests then
+assert on the values in its outputs, on incremental behaviour and on bad configs.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+COPY = ("Snakefile", "workflow", "config", "src", "profiles")
+
+
+def _copy_workflow(dest: Path) -> Path:
+    for name in COPY:
+        src = REPO / name
+        if src.is_dir():
+            shutil.copytree(src, dest / name, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(src, dest / name)
+    return dest
+
+
+def smk(wd: Path, *args, configfile: str | None = "config/test.yaml", check=True):
+    cmd = [
+        sys.executable,
+        "-m",
+        "snakemake",
+        "--cores",
+        "2",
+        "--directory",
+        str(wd),
+        "--snakefile",
+        str(wd / "Snakefile"),
+        "--scheduler",
+        "greedy",
+        *args,
+    ]
+    if configfile:
+        cmd += ["--configfile", str(wd / configfile)]
+    res = subprocess.run(cmd, capture_output=True, text=True, cwd=wd)
+    if check:
+        assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-5000:]
+    return res
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    wd = _copy_workflow(tmp_path_factory.mktemp("wf"))
+    smk(wd)
+    return wd
+
+
+def test_full_dag_resolves_with_default_config(tmp_path):
+    wd = _copy_workflow(tmp_path)
+    res = smk(wd, "-n", "--quiet", "rules", configfile=None)
+    for rule in (
+        "derive_eom",
+        "derive_kbm",
+        "sweep_chunk",
+        "numerical_map_chunk",
+        "validate_integrators",
+        "fig3",
+        "fig5_8",
+        "record_case",
+        "report",
+    ):
+        assert rule in res.stdout
+
+
+def test_second_run_has_nothing_to_do(run):
+    res = smk(run, "-n")
+    assert "Nothing to be done" in res.stdout + res.stderr
+
+
+def test_derivation_outputs(run):
+    checks = json.loads((run / "results/derivation/checks.json").read_text())
+    status = {c["equation"]: c["status"] for c in checks}
+    assert status["7"] == "confirmed" and status["8"] == "differs" and status["9"] == "differs"
+    assert {"15", "16", "19", "21", "36", "57"} <= set(status)
+    errata = (run / "results/derivation/errata.md").read_text()
+    assert "| 8 | **differs**" in errata
+    tip = json.loads((run / "results/derivation/tip_inertia.json").read_text())
+    box = next(m for m in tip["models"] if m["model"] == "box")
+    assert box["inertia"][0] == pytest.approx(1.3516, abs=1e-4) and not box["reproduces_eq63"]
+
+
+def test_sweep_outputs(run):
+    df = pd.read_parquet(run / "results/sweep/kbm_map.parquet")
+    assert len(df) == 7 * 7 * 2 * 3  # k1 x k2 x shape models x variants
+    ok = df.flags == ""
+    assert ok.any() and df.loc[ok, "rms_wx"].gt(0).all()
+    assert df.loc[~ok, "rms_wx"].isna().all()
+    # gamma follows Eq 14 from Iy with the rest of the paper case fixed
+    wzp = 50.15 * 200 / 600
+    assert np.allclose(df.gamma, np.sqrt(523.0 / (wzp**2 * df.Iy)), rtol=1e-12)
+    minimum = json.loads((run / "results/sweep/minimum.json").read_text())
+    assert minimum["paper"] == {"k2": -0.25, "inertia": [26.5, 21.2, 21.2]}
+    num = pd.read_parquet(run / "results/sweep/numerical_map.parquet")
+    assert len(num) == 9 and (num.status == "").all()
+    assert (num.err_derived < num.err_unperturbed).all()
+
+
+def test_validation_outputs(run):
+    integ = pd.read_csv(run / "results/validation/integrators.csv")
+    assert set(integ.method) == {"DOP853", "LSODA"} and (integ.max_rel_diff < 1e-3).all()
+    fit = pd.read_csv(run / "results/validation/fit_metrics.csv")
+    d = fit[(fit.solution == "derived") & (fit.variable == "wx_bar")].iloc[0]
+    u = fit[(fit.solution == "unperturbed") & (fit.variable == "wx_bar")].iloc[0]
+    assert d.max_err_rel_amplitude < u.max_err_rel_amplitude
+    slopes = pd.read_csv(run / "results/validation/epsilon_slopes.csv")
+    s = slopes[
+        (slopes.window == "fixed") & (slopes.variant == "derived") & (slopes.variable == "wx_bar")
+    ].slope.iloc[0]
+    assert 1.6 < s < 2.4
+
+
+def test_figures_and_recordings(run):
+    for n in range(3, 9):
+        for ext in ("pdf", "png"):
+            assert (run / f"paper_figures/fig{n}.{ext}").stat().st_size > 5000
+    from dualspin.recording import read_scalar_series
+
+    pc = pd.read_parquet(run / "results/validation/comparison_paper_eq63_long.parquet")
+    tau, wx = read_scalar_series(run / "results/rerun/paper_eq63.rrd", "/omega_bar/x/numerical")
+    assert len(wx) == len(pc)
+    assert np.allclose(wx, pc.wx_bar_numerical, rtol=0, atol=1e-12)
+
+
+def test_report(run):
+    md = (run / "results/report.md").read_text()
+    assert "| Eq 63" in md or "Eq 63:" in md
+    assert "../paper_figures/fig3.png" in md
+    html = (run / "results/report.html").read_text()
+    assert html.startswith("<!DOCTYPE html>") and "data:image/png;base64" in html
+
+
+def test_library_edit_reruns_dependents(run, tmp_path):
+    wd = _copy_workflow(tmp_path)
+    shutil.copytree(run / "results", wd / "results")
+    shutil.copytree(run / "paper_figures", wd / "paper_figures")
+    shutil.copytree(run / ".snakemake", wd / ".snakemake")
+    assert "Nothing to be done" in smk(wd, "-n").stdout
+    kbm = wd / "src/dualspin/kbm.py"
+    kbm.write_text(kbm.read_text() + "\n# edited\n")
+    out = smk(wd, "-n", "--quiet", "rules").stdout
+    assert "sweep_chunk" in out and "report" in out
+
+
+def test_figure_edit_reruns_only_that_figure(run, tmp_path):
+    wd = _copy_workflow(tmp_path)
+    shutil.copytree(run / "results", wd / "results")
+    shutil.copytree(run / "paper_figures", wd / "paper_figures")
+    shutil.copytree(run / ".snakemake", wd / ".snakemake")
+    fig = wd / "src/dualspin/figures.py"
+    src = fig.read_text()
+    head = src.index("def fig4(")
+    body = src.index(":\n", src.index(")", head)) + 2
+    fig.write_text(src[:body] + "    # restyled\n" + src[body:])
+    res = smk(wd, "-n", "--quiet", "rules")
+    jobs = res.stdout
+    assert "fig4" in jobs and "fig3" not in jobs and "fig5_8" not in jobs
+    assert "sweep_chunk" not in jobs and "numerical_map_chunk" not in jobs
+
+
+@pytest.mark.parametrize(
+    "mutate, needle",
+    [
+        (lambda c: c["sweep"].pop("k1"), "k1"),
+        (lambda c: c["validation"].update(t_end="long"), "t_end"),
+        (lambda c: c["sweep"].update(shape_models=["sphere"]), "sphere"),
+        (lambda c: c["sweep"]["k2"].update(n=0), "n"),
+        (lambda c: c["numerical_map"]["k1"].update(min=0.5, max=-0.5), "numerical_map.k1"),
+    ],
+)
+def test_bad_config_stops_before_any_job(tmp_path, mutate, needle):
+    wd = _copy_workflow(tmp_path)
+    cfg = yaml.safe_load((wd / "config/config.yaml").read_text())
+    mutate(cfg)
+    (wd / "config/config.yaml").write_text(yaml.safe_dump(cfg))
+    res = smk(wd, configfile=None, check=False)
+    assert res.returncode != 0
+    assert needle in res.stdout + res.stderr
+    assert not (wd / "results/derivation").exists()

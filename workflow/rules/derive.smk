@@ -1,0 +1,78 @@
+# The symbolic audit of the paper: first stage of the pipeline, guards the numerical code.
+
+
+rule tip_inertia:
+    output:
+        json="results/derivation/tip_inertia.json",
+    params:
+        mass=config["sweep"]["mass"],
+        density=config["sweep"]["density"],
+        code=PKG_DIGEST,
+    log:
+        "logs/tip_inertia.log",
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/tip_inertia.py"
+
+
+rule derive_eom:
+    output:
+        json="results/derivation/eom_audit.json",
+    params:
+        case=config["case"],
+        t_end=config["derivation"]["printed_eom_t_end"],
+        code=PKG_DIGEST,
+    log:
+        "logs/derive_eom.log",
+    benchmark:
+        "benchmarks/derive_eom.tsv"
+    resources:
+        mem_mb=2000,
+        runtime=20,
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/derive_eom.py"
+
+
+rule derive_kbm:
+    output:
+        json="results/derivation/kbm_audit.json",
+    params:
+        code=PKG_DIGEST,
+    log:
+        "logs/derive_kbm.log",
+    benchmark:
+        "benchmarks/derive_kbm.tsv"
+    resources:
+        mem_mb=4000,
+        runtime=30,
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/derive_kbm.py"
+
+
+rule errata:
+    input:
+        eom="results/derivation/eom_audit.json",
+        kbm="results/derivation/kbm_audit.json",
+    output:
+        checks="results/derivation/checks.json",
+        errata=report("results/derivation/errata.md", category="Derivation"),
+    params:
+        code=PKG_DIGEST,
+    log:
+        "logs/errata.log",
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/errata.py"
+
+
+ALL_OUTPUTS += [
+    "results/derivation/checks.json",
+    "results/derivation/errata.md",
+    "results/derivation/tip_inertia.json",
+]

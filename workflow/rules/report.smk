@@ -1,0 +1,37 @@
+# The reproduction at a glance: paper and reproduction side by side.
+
+
+rule report:
+    input:
+        checks="results/derivation/checks.json",
+        eom_audit="results/derivation/eom_audit.json",
+        tip_inertia="results/derivation/tip_inertia.json",
+        minimum="results/sweep/minimum.json",
+        cut="results/sweep/cut_k1_0.parquet",
+        fit="results/validation/fit_metrics.csv",
+        fit_long="results/validation/fit_metrics_long.csv",
+        frequencies="results/validation/frequencies.csv",
+        slopes="results/validation/epsilon_slopes.csv",
+        integrators="results/validation/integrators.csv",
+        verdict="results/validation/integrators_verdict.json",
+        numerical_map="results/sweep/numerical_map.parquet",
+        comparison=f"results/validation/comparison_{CASE_NAME}_figure.parquet",
+        fig_pointing="results/figures/fig_pointing.json",
+        figures=expand("paper_figures/fig{n}.png", n=range(3, 9)),
+        extra=expand("results/figures/fig_{name}.png", name=("validity", "epsilon", "pointing")),
+        rrds=expand("results/rerun/{case}.rrd", case=VALIDATION_CASES),
+    output:
+        md="results/report.md",
+        html="results/report.html",
+    params:
+        config={"figures": config["figures"], "paper_case": config["paper_case"]},
+        code=PKG_DIGEST,
+    log:
+        "logs/report.log",
+    conda:
+        "../envs/pipeline.yaml"
+    script:
+        "../scripts/report.py"
+
+
+ALL_OUTPUTS += ["results/report.md", "results/report.html"]

@@ -1,0 +1,16 @@
+"""Equations of motion re-derived and compared with Eqs 7-11, 15-19, 21 (fails on a tie break)."""
+
+import logging
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from snakemake.iocontainers import snakemake
+
+from dualspin.errata import eom_audit
+from dualspin.io import write_json
+from dualspin.parameters import load_case
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+audit = eom_audit(load_case(snakemake.params.case), snakemake.params.t_end)
+logging.info("numeric tie: %s", audit["numeric_tie"])
+write_json(audit, snakemake.output.json)

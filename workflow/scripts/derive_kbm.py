@@ -1,0 +1,15 @@
+"""The KBM solution re-derived and compared with Eqs 22-60 (fails on a tie break)."""
+
+import logging
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from snakemake.iocontainers import snakemake
+
+from dualspin.errata import kbm_audit
+from dualspin.io import write_json
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+audit = kbm_audit()
+logging.info("numeric tie: %s", audit["numeric_tie"])
+write_json(audit, snakemake.output.json)

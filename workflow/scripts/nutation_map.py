@@ -1,0 +1,18 @@
+"""Peak nutation angle over (k1, k2) from the KBM series."""
+
+import logging
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from snakemake.iocontainers import snakemake
+
+from dualspin.io import write_table
+from dualspin.parameters import load_case
+from dualspin.sweep import nutation_map
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+p = snakemake.params
+table = nutation_map(
+    load_case(p.case), p.sweep, p.model, p.pointing["map_tau_end"], p.pointing["map_dtau"]
+)
+write_table(table, snakemake.output.table)

@@ -1,0 +1,19 @@
+"""Write results/report.md and its self-contained HTML rendering."""
+
+import logging
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from snakemake.iocontainers import snakemake
+
+from dualspin.io import write_text
+from dualspin.report import build_report, render_html
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+paths = dict(snakemake.input.items())
+paths["rrds"] = list(snakemake.input.rrds)
+paths["rrd_root"] = str(Path(snakemake.output.md).parent)
+md = build_report(paths, snakemake.params.config)
+write_text(md, snakemake.output.md)
+write_text(render_html(md, Path(snakemake.output.md).parent), snakemake.output.html)
