@@ -202,7 +202,8 @@ def minima_table(case: Case, cut_df: pd.DataFrame, sweep: dict) -> dict:
 
 
 def numerical_map_chunk(
-    case: Case, sweep: dict, spec: dict, rtol: float, atol: float, i: int, n: int
+    case: Case, sweep: dict, spec: dict, rtol: float, atol: float, i: int, n: int,
+    threads: int = 1,
 ) -> pd.DataFrame:
     """Chunk i of n of the numerical map: full equations (batched) against each KBM variant.
 
@@ -234,6 +235,7 @@ def numerical_map_chunk(
             rtol=rtol,
             atol=atol,
             return_status=True,
+            threads=threads,
         )
         idx = np.flatnonzero(ok)
         for j, c in enumerate(run):

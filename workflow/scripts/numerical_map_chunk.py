@@ -21,5 +21,6 @@ table = numerical_map_chunk(
     integ["atol"],
     i,
     n,
+    threads=snakemake.threads,
 )
 write_table(table, snakemake.output.table)
