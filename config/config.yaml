@@ -23,9 +23,9 @@ sweep:                                      # Figs 3-4: the KBM map over the tip
   cut_k2: {min: -0.95, max: 0.95, n: 1901}  # Fig 4: the line k1 = 0, finer than the map
 
 numerical_map:                              # where the closed form holds (full EOM on a coarser grid)
-  k1: {min: -0.9, max: 0.9, n: 21}
-  k2: {min: -0.9, max: 0.9, n: 21}
-  shape_model: eq63_anchored
+  k1: {min: -0.95, max: 0.95, n: 101}
+  k2: {min: -0.95, max: 0.95, n: 101}
+  shape_model: box                          # the tip of Eq 62 (20 kg, 100 kg/m^3): gamma crosses 1
   tau_end: 200.0
   dtau: 0.5
 
@@ -39,7 +39,7 @@ validation:
                                             # error of a local-tolerance rtol grows with the cycles run
 
 paper_case:                                 # Figs 5-8
-  figure_tau_end: 120.0                     # the paper's figure span (see report)
+  figure_tau_end: 60.0                      # figure span: ~10 precession and ~3 torsion periods
   long_tau_end: 2000.0
   dtau: 0.1
 
@@ -54,5 +54,5 @@ pointing:
   map_dtau: 0.25
 
 figures:                                    # which map the paper's Figs 3-4 are drawn from
-  shape_model: eq63_anchored
-  variant: derived
+  shape_model: box                          # Eq 62's homogeneous tip: reproduces Fig 4's minimum
+  variant: derived                          # the consistent KBM solution (Fig 4 overlays the others)

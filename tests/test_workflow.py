@@ -98,7 +98,7 @@ def test_derivation_outputs(run):
 def test_sweep_outputs(run):
     df = pd.read_parquet(run / "results/sweep/kbm_map.parquet")
     assert len(df) == 7 * 7 * 2 * 3  # k1 x k2 x shape models x variants
-    ok = df.flags == ""
+    ok = df["flags"] == ""
     assert ok.any() and df.loc[ok, "rms_wx"].gt(0).all()
     assert df.loc[~ok, "rms_wx"].isna().all()
     # gamma follows Eq 14 from Iy with the rest of the paper case fixed

@@ -101,29 +101,33 @@ def _tip_claim(tip: dict) -> Claim:
 
 
 def _minimum_claims(minimum: dict, figures: dict) -> list[Claim]:
+    """Fig 4's minimum: as the authors computed it (printed) and as the derived solution has it."""
     target = minimum["paper"]["k2"]
-    out = []
     by = {}
     for m in minimum["minima"]:
         key = (m["shape"], m["variant"])
         if key not in by or m["distance_to_paper"] < by[key]["distance_to_paper"]:
             by[key] = m
-    cells = []
-    for (shape, variant), m in sorted(by.items()):
-        cells.append(f"{shape}/{variant}: k2 = {m['k2']:.3f} (γ = {m['gamma']:.3f})")
-    main = by.get((figures["shape_model"], figures["variant"]))
-    verdict = REPRODUCED if main is not None and main["distance_to_paper"] <= 0.05 else DIFFERS
-    out.append(
-        Claim(
-            "Fig 4: a local minimum of the ω̄x perturbation along k1 = 0",
-            f"near k2 = {target:g}",
-            ("nearest local minimum per shape model/variant — " + "; ".join(cells))
-            if cells
-            else "no interior local minimum found",
-            verdict,
-            "`sweep_cut` → results/sweep/minimum.json (config `sweep.cut_k2`, `figures`)",
-        )
-    )
+    src = "`sweep_cut` → results/sweep/minimum.json (config `sweep.cut_k2`, `figures`)"
+
+    def cells(variant):
+        return "; ".join(
+            f"{shape}: k2 = {m['k2']:.3f}, I = ({', '.join(f'{v:.3g}' for v in m['inertia'])}) "
+            f"kg m², γ = {m['gamma']:.3f}"
+            for (shape, var), m in sorted(by.items()) if var == variant
+        ) or "no interior local minimum"
+
+    out = []
+    shape = figures["shape_model"]
+    for variant, label in (("printed", "with the printed coefficients (as the authors computed)"),
+                           ("derived", "with the derived (corrected) coefficients")):
+        m = by.get((shape, variant))
+        ok = m is not None and m["distance_to_paper"] <= 0.05
+        out.append(Claim(
+            f"Fig 4: a local minimum of the ω̄x perturbation along k1 = 0, {label}",
+            f"near k2 = {target:g}", "nearest local minimum per shape model — " + cells(variant),
+            REPRODUCED if ok else DIFFERS, src,
+        ))
     return out
 
 

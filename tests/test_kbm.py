@@ -1,0 +1,286 @@
+"""The KBM solution: printed transcription, symbolic re-derivation, fast numeric library."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from dualspin import derivation_kbm as dk
+from dualspin import kbm
+from dualspin import paper_kbm as pk
+from dualspin.errors import ParameterError, SingularParameterError
+from dualspin.integrate import simulate_tau
+from dualspin.parameters import load_case
+from dualspin.scaling import barred, barred_initial, case_from_barred
+
+CASE = Path(__file__).resolve().parents[1] / "config" / "cases" / "paper_eq63.yaml"
+VARS = ("wx_bar", "wy_bar", "wz_bar", "alpha_bar")
+
+
+@pytest.fixture(scope="module")
+def case():
+    return load_case(CASE)
+
+
+def random_inputs(n: int, seed: int = 0):
+    """Random regular barred parameters and initial states (alpha' != 0: beta_a != 0)."""
+    rng = np.random.default_rng(seed)
+    bar = {"Ix": rng.uniform(1, 6, n), "Iy": rng.uniform(1, 6, n), "Iz": rng.uniform(1, 6, n),
+           "C": rng.uniform(0.5, 2, n), "gamma": rng.uniform(0.1, 2.5, n),
+           "epsilon": rng.uniform(0.002, 0.03, n)}
+    ini = {"wx": rng.normal(size=n), "wy": rng.normal(size=n), "wz": rng.normal(size=n),
+           "alpha": rng.normal(0, 0.1, n), "alpha_p": rng.normal(0, 0.1, n)}
+    return bar, ini
+
+
+def max_error(sol, df):
+    tau = df.tau.to_numpy()
+    ev = sol.evaluate(tau)
+    return max(float(np.max(np.abs(ev[v] - df[v].to_numpy()))) for v in VARS)
+
+
+# -- printed transcription --------------------------------------------------------------
+def test_printed_coefficients_are_in_the_base_symbols():
+    co = pk.printed_coefficients()
+    base = set(pk.BASE_SYMBOLS)
+    assert set(pk.COEFFICIENT_NAMES) <= set(co)
+    for name, expr in co.items():
+        assert expr.free_symbols <= base, name
+
+
+def test_eq58_reading_differs_from_the_ocr_literal():
+    fixed = pk.printed_equations()["Omega_x1"][1]
+    assert sp.simplify(pk.omega_x1_ocr_literal() - fixed) != 0
+    assert any(f["equation"] == "58" for f in pk.OCR_FIXES)
+
+
+# -- symbolic derivation ----------------------------------------------------------------
+def test_rates_and_zeroth_order():
+    r = dk.rates()
+    assert r["A1_rate"] == r["B1_rate"] == r["E1_rate"] == 0
+    lt = pk.long_term()
+    assert sp.simplify(r["xi1"] - lt["xi1"]) == 0
+    assert sp.simplify(r["psi1"] - lt["psi1"]) == 0
+    zo = dk.zeroth_order()
+    assert all(sp.simplify(zo[k] - pk.eq26()[k]) == 0 for k in ("f_x", "f_y"))
+
+
+def test_derived_solution_has_no_first_order_residual():
+    """Zero O(eps) residual in every harmonic, whatever the homogeneous coefficients."""
+    assert dk.first_order_residual("derived") == {}
+
+
+def test_printed_solution_residual_harmonics():
+    res = dk.first_order_residual("printed")
+    assert set(res) == {("15", "s", (0, 1)), ("15", "s", (1, -2)), ("16", "c", (0, 1)),
+                        ("16", "s", (0, 1))}
+
+
+def test_verdicts():
+    status = {c["equation"]: c["status"] for c in dk.kbm_checks()}
+    differs = {"47", "48", "50", "55", "56", "57", "58"}
+    incomplete = {"38", "39", "49"}
+    assert {k for k, v in status.items() if v == "differs"} == differs
+    assert {k for k, v in status.items() if v == "incomplete"} == incomplete
+    assert all(v == "confirmed" for k, v in status.items() if k not in differs | incomplete)
+    assert set(status) >= {"22-25", "26", "35", "36", "37", *map(str, range(38, 61))}
+
+
+def test_linearisation_closed_form_and_first_order_shifts():
+    for sym, hand in zip(dk.characteristic_coefficients(), dk.characteristic_closed_form(),
+                         strict=True):
+        assert sp.simplify(sym - hand) == 0
+    sh, r = dk.linear_frequency_shifts(), dk.rates()
+    assert sp.simplify(sh["nu_x1"] - r["xi1"].subs(dk.e, 0)) == 0
+    assert sp.simplify(sh["nu_a1"] - r["psi1"]) == 0
+
+
+# -- numeric library vs symbolic ----------------------------------------------------------
+@pytest.mark.parametrize("variant", kbm.VARIANTS)
+def test_coefficients_agree_with_symbolic(variant):
+    bar, ini = random_inputs(40, seed=1)
+    sol = kbm.solve(bar, ini, variant)
+    c = sol.constants
+    args = [c["a"], c["b"], c["e"], c["beta_x"], c["beta_a"], bar["gamma"], bar["Ix"],
+            bar["Iy"], bar["Iz"], bar["C"]]
+    if variant == "printed":
+        ref = dk.lambdified_printed()(*args)
+    else:
+        kappa = (c["nu_torsion"] - bar["gamma"]) / bar["epsilon"]
+        ref = dk.lambdified_derived()(*args, c["nu_precession"], c["nu_torsion"], kappa)
+    for name, v in ref.items():
+        got = sol.coefficients.get(name, c.get(name))
+        # round-off of the cse'd symbolic expressions vs the hand-coded ones
+        np.testing.assert_allclose(got, v, rtol=1e-10, atol=1e-12, err_msg=name)
+    if variant == "printed":
+        assert np.all(sol.coefficients["Omega_x6"] == 0)
+
+
+def test_vectorised_equals_scalar_loop():
+    bar, ini = random_inputs(12, seed=2)
+    grid = {k: v.reshape(3, 4) for k, v in bar.items()}
+    grid_ini = {k: v.reshape(3, 4) for k, v in ini.items()}
+    tau = np.linspace(0, 50, 7)
+    for variant in kbm.VARIANTS:
+        vec = kbm.solve(grid, grid_ini, variant)
+        ev = vec.evaluate(tau)
+        assert ev["wx_bar"].shape == (3, 4, 7)
+        for i in range(3):
+            for j in range(4):
+                one = kbm.solve({k: v[i, j] for k, v in grid.items()},
+                                {k: v[i, j] for k, v in grid_ini.items()}, variant)
+                for n, v in one.coefficients.items():
+                    assert vec.coefficients[n][i, j] == pytest.approx(float(v), rel=1e-14,
+                                                                      abs=1e-15)
+                e1 = one.evaluate(tau)
+                for v in VARS:
+                    np.testing.assert_allclose(ev[v][i, j], e1[v], rtol=1e-14, atol=1e-14)
+
+
+def test_evaluate_shapes_and_scalar_tau():
+    bar, ini = random_inputs(6, seed=3)
+    sol = kbm.solve(bar, {k: v[0] for k, v in ini.items()})
+    assert sol.evaluate(1.5)["wz_bar"].shape == (6,)
+    assert sol.evaluate(np.zeros((2, 5)))["alpha_bar"].shape == (6, 2, 5)
+    assert sol.unperturbed(np.arange(4.0))["wx_bar"].shape == (6, 4)
+
+
+def test_rms_definition():
+    bar, ini = random_inputs(5, seed=4)
+    sol = kbm.solve(bar, ini)
+    k, r = sol.coefficients, sol.rms()
+    x = np.sqrt(sum(k[f"Omega_x{i}"] ** 2 for i in range(7)) / 6)
+    z = np.sqrt(sum(k[f"Omega_z{i}"] ** 2 for i in range(4)) / 4)
+    a = np.sqrt(sum(k[n] ** 2 for n in ("A0", "A1", "A2")) / 3)
+    np.testing.assert_allclose(r["rms_wx"], x, rtol=1e-14)
+    np.testing.assert_allclose(r["rms_wz"], z, rtol=1e-14)
+    np.testing.assert_allclose(r["rms_alpha"], a, rtol=1e-14)
+
+
+# -- masks and errors ---------------------------------------------------------------------
+def test_masks_flag_exactly_the_singular_points():
+    g = np.array([0.0, 1.0, 1.0 / 3.0, 0.5, 0.3, 1.0 + 1e-9, 2.0, 1.0 / 3.0 + 1e-12])
+    bar = {"Ix": 4.4, "Iy": 3.5, "Iz": 3.5, "C": 5 / 3, "gamma": g, "epsilon": 0.01}
+    ini = {"wx": 0.6, "wy": 0.1, "wz": 0.9, "alpha": 0.1, "alpha_p": 0.02}
+    expected = np.array([True, True, True, False, False, False, False, False])
+    for variant in kbm.VARIANTS:
+        sol = kbm.solve(bar, ini, variant)
+        np.testing.assert_array_equal(sol.mask, expected)
+        reason = sol.reason
+        # (improved: at gamma = 0 the linearised torsion frequency is 0 too, also reported)
+        assert reason[0].startswith("gamma=0")
+        assert list(reason[1:3]) == ["gamma=1 resonance", "3*gamma=1 resonance"]
+        assert np.all(reason[3:] == "")
+        for v in sol.coefficients.values():
+            assert np.all(np.isnan(v[expected]))
+            assert np.all(np.isfinite(v[~expected]))
+        assert np.all(np.isfinite(sol.rms()["rms_wx"][~expected]))
+
+
+def test_solve_case_raises_on_a_singular_case(case):
+    bar, ini = barred(case), barred_initial(case)
+    res = case_from_barred(dataclasses.replace(bar, gamma=1.0), ini, case.epsilon, case.A,
+                           case.I_r)
+    with pytest.raises(SingularParameterError, match="gamma=1 resonance"):
+        kbm.solve_case(res, "derived")
+
+
+def test_bad_inputs():
+    bar, ini = random_inputs(3)
+    with pytest.raises(ParameterError, match="variant"):
+        kbm.solve(bar, ini, "exact")
+    with pytest.raises(ParameterError, match="bar.Iy"):
+        kbm.solve({**bar, "Iy": np.array([1.0, np.nan, 2.0])}, ini)
+    with pytest.raises(ParameterError, match="init.alpha_p"):
+        kbm.solve(bar, {k: v for k, v in ini.items() if k != "alpha_p"})
+    with pytest.raises(ParameterError, match="epsilon"):
+        kbm.solve({**bar, "epsilon": 0.0}, ini)
+    with pytest.raises(ParameterError, match="shape"):
+        kbm.solve({**bar, "C": np.ones(2)}, ini)
+
+
+# -- initial conditions and residual --------------------------------------------------------
+@pytest.mark.parametrize("variant", ["derived", "improved"])
+def test_initial_conditions_matched_exactly(variant):
+    bar, ini = random_inputs(30, seed=5)
+    sol = kbm.solve(bar, ini, variant)
+    ev = sol.evaluate(0.0)
+    # round-off of eps * (sum of coefficients that cancel at tau = 0); near gamma = 1 they
+    # are large (gamma = 1.0017 is among these points: coefficients up to 3e7)
+    scale = bar["epsilon"] * np.max(np.abs(np.stack(list(sol.coefficients.values()))), axis=0)
+    for v, k in (("wx_bar", "wx"), ("wy_bar", "wy"), ("wz_bar", "wz"), ("alpha_bar", "alpha"),
+                 ("alpha_p_bar", "alpha_p")):
+        assert np.all(np.abs(ev[v] - ini[k]) <= 1e-14 * (1 + np.abs(ini[k]) + scale)), v
+
+
+def test_printed_initial_mismatch_is_first_order():
+    bar, ini = random_inputs(30, seed=5)
+    sol = kbm.solve(bar, ini, "printed")
+    err = np.abs(sol.evaluate(0.0)["wx_bar"] - ini["wx"]) / bar["epsilon"]
+    assert np.median(err) > 1e-3  # an O(eps) mismatch, not round-off
+
+
+def test_residual_is_second_order_in_eps(case):
+    """Max residual of Eqs 15-21 over the phases: derived ~ eps^2, printed ~ eps."""
+    rs = dk.residual_scaling(barred(case), barred_initial(case), epsilons=(0.02, 0.01))
+    assert rs["derived"][0] / rs["derived"][1] == pytest.approx(4.0, rel=0.1)
+    assert rs["printed"][0] / rs["printed"][1] < 3.0
+
+
+# -- against the full equations ---------------------------------------------------------------
+def test_paper_case_against_numerical(case):
+    """tau in [0, 100], eps = 0.01: measured max errors 0.054 (derived), 4.1e-4 (improved).
+
+    The derived error is the secular O(eps^2 tau) phase drift of xi (its O(eps^2) rate
+    error is 8.7e-4, about 8.7 eps^2), so it is ~5 eps^2 tau here; the improved rates
+    remove it, leaving the O(eps^2) amplitude error.
+    """
+    df = simulate_tau(case, 100.0, 0.05)
+    assert max_error(kbm.solve_case(case, "derived"), df) < 0.07
+    assert max_error(kbm.solve_case(case, "improved"), df) < 1e-3
+    un = kbm.solve_case(case, "derived").unperturbed(df.tau.to_numpy())
+    assert np.max(np.abs(un["wx_bar"] - df.wx_bar.to_numpy())) > 0.5
+
+
+def test_halving_eps_quarters_the_error(case):
+    """Barred parameters fixed, tau in [0, 100]: error ratio 4 per halving (slope 2)."""
+    bar, ini = barred(case), barred_initial(case)
+    errs = []
+    for eps in (0.02, 0.01, 0.005):
+        c = case_from_barred(bar, ini, eps, case.A, case.I_r, case.L)
+        errs.append(max_error(kbm.solve_case(c, "derived"), simulate_tau(c, 100.0, 0.05)))
+    slopes = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    np.testing.assert_allclose(slopes, 2.0, atol=0.15)
+
+
+def test_improved_rates_cut_the_long_time_phase_error(case):
+    """tau = 2000: xi phase error 1.68 rad (derived) -> 0.010 rad (improved)."""
+    pe = dk.phase_errors(case, 2000.0, 0.5)
+    assert abs(pe["derived"]["xi"]) > 1.0
+    assert abs(pe["improved"]["xi"]) < 0.05
+    assert abs(pe["improved"]["psi"]) < 0.5 * abs(pe["derived"]["psi"])
+
+
+def test_initial_constants_reproduce_the_state():
+    """Eqs 22-25 at tau = 0 (and d/dtau of Eq 25) with the constants of initial_constants."""
+    ic = dk.initial_constants()
+    sym = (dk.WX0, dk.WY0, dk.WZ0, dk.AL0, dk.ALP0, pk.gamma, pk.I_y_bar)
+    f = sp.lambdify(sym, [ic[k] for k in ("a", "e", "a_cos_beta_x", "a_sin_beta_x",
+                                          "e_cos_beta_a", "e_sin_beta_a", "b")])
+    bar, ini = random_inputs(8, seed=6)
+    a, e, acx, asx, ecx, esx, b = f(ini["wx"], ini["wy"], ini["wz"], ini["alpha"],
+                                    ini["alpha_p"], bar["gamma"], bar["Iy"])
+    fx = e * bar["gamma"] ** 2 * bar["Iy"] / (bar["gamma"] ** 2 - 1)
+    np.testing.assert_allclose(acx + fx * ecx / e, ini["wx"], rtol=1e-13)
+    np.testing.assert_allclose(asx + bar["gamma"] * fx * esx / e, ini["wy"], rtol=1e-13)
+    np.testing.assert_allclose(-bar["gamma"] * esx, ini["alpha_p"], rtol=1e-13)
+    sol = kbm.solve(bar, ini)
+    np.testing.assert_allclose(sol.constants["a"], a, rtol=1e-13)
+    np.testing.assert_allclose(sol.constants["e"], e, rtol=1e-13)
+    np.testing.assert_allclose(sol.constants["a"] * np.cos(sol.constants["beta_x"]), acx,
+                               rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(b, ini["wz"])
