@@ -15,7 +15,7 @@ sweep:
 numerical_map:
   k1: {min: -0.6, max: 0.6, n: 3}
   k2: {min: -0.6, max: 0.6, n: 3}
-  shape_model: eq63_anchored
+  shape_model: box
   tau_end: 40.0
   dtau: 0.5
 validation:

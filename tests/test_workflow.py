@@ -192,3 +192,16 @@ def test_bad_config_stops_before_any_job(tmp_path, mutate, needle):
     assert res.returncode != 0
     assert needle in res.stdout + res.stderr
     assert not (wd / "results/derivation").exists()
+
+
+def test_validation_rule_fails_on_a_broken_integration(tmp_path):
+    """A loose tolerance that breaks the drift bound stops the run; no verdict is written."""
+    wd = _copy_workflow(tmp_path)
+    cfg = yaml.safe_load((wd / "config/test.yaml").read_text())
+    cfg["validation"].update(rtols=[1.0e-3, 1.0e-4], drift_bound=1.0e-12)
+    (wd / "config/broken.yaml").write_text(yaml.safe_dump(cfg))
+    target = "results/validation/integrators_verdict.json"
+    res = smk(wd, target, configfile="config/broken.yaml", check=False)
+    assert res.returncode != 0
+    assert "drifts by" in res.stdout + res.stderr
+    assert not (wd / target).exists()

@@ -12,7 +12,7 @@ import sys
 import numpy as np
 import pandas as pd
 
-from dualspin.errors import DualspinError, ParameterError
+from dualspin.errors import DualspinError, ParameterError, SingularParameterError
 
 EXIT_USAGE = 2
 
@@ -143,7 +143,7 @@ def main(argv=None) -> int:
     try:
         args = _parser().parse_args(argv)
         {"simulate": _simulate, "check": _check, "kbm": _kbm, "view": _view}[args.command](args)
-    except ParameterError as exc:
+    except (ParameterError, SingularParameterError) as exc:
         print(f"dualspin: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except DualspinError as exc:

@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from dualspin.io import read_table
+from dualspin.validation import VISUAL_FRACTION
 
 REPRODUCED, DIFFERS, NOT_REPRODUCIBLE = "reproduced", "differs", "not reproducible"
 
@@ -45,6 +46,12 @@ def _eq_list(checks, status) -> list[str]:
     return [c["equation"] for c in checks if c["status"] == status]
 
 
+def _first_number(eq) -> str:
+    """'22-25' -> '22': a check may cover a range of equations."""
+    m = re.match(r"\d+", str(eq))
+    return m.group(0) if m else str(eq)
+
+
 def _equation_claims(checks: list[dict]) -> list[Claim]:
     groups = [
         ("Equations of motion, Eqs 7-11 (Lagrange)", {"7", "8", "9", "10", "11"}),
@@ -55,7 +62,7 @@ def _equation_claims(checks: list[dict]) -> list[Claim]:
     ]
     out = []
     for label, ids in groups:
-        sub = [c for c in checks if str(c["equation"]) in ids]
+        sub = [c for c in checks if _first_number(c["equation"]) in ids]
         if not sub:
             continue
         bad = [c for c in sub if c["status"] != "confirmed"]
@@ -111,23 +118,33 @@ def _minimum_claims(minimum: dict, figures: dict) -> list[Claim]:
     src = "`sweep_cut` → results/sweep/minimum.json (config `sweep.cut_k2`, `figures`)"
 
     def cells(variant):
-        return "; ".join(
-            f"{shape}: k2 = {m['k2']:.3f}, I = ({', '.join(f'{v:.3g}' for v in m['inertia'])}) "
-            f"kg m², γ = {m['gamma']:.3f}"
-            for (shape, var), m in sorted(by.items()) if var == variant
-        ) or "no interior local minimum"
+        return (
+            "; ".join(
+                f"{shape}: k2 = {m['k2']:.3f}, I = ({', '.join(f'{v:.3g}' for v in m['inertia'])}) "
+                f"kg m², γ = {m['gamma']:.3f}"
+                for (shape, var), m in sorted(by.items())
+                if var == variant
+            )
+            or "no interior local minimum"
+        )
 
     out = []
     shape = figures["shape_model"]
-    for variant, label in (("printed", "with the printed coefficients (as the authors computed)"),
-                           ("derived", "with the derived (corrected) coefficients")):
+    for variant, label in (
+        ("printed", "with the printed coefficients (as the authors computed)"),
+        ("derived", "with the derived (corrected) coefficients"),
+    ):
         m = by.get((shape, variant))
         ok = m is not None and m["distance_to_paper"] <= 0.05
-        out.append(Claim(
-            f"Fig 4: a local minimum of the ω̄x perturbation along k1 = 0, {label}",
-            f"near k2 = {target:g}", "nearest local minimum per shape model — " + cells(variant),
-            REPRODUCED if ok else DIFFERS, src,
-        ))
+        out.append(
+            Claim(
+                f"Fig 4: a local minimum of the ω̄x perturbation along k1 = 0, {label}",
+                f"near k2 = {target:g}",
+                "nearest local minimum per shape model — " + cells(variant),
+                REPRODUCED if ok else DIFFERS,
+                src,
+            )
+        )
     return out
 
 
@@ -172,12 +189,18 @@ def _fit_claims(fit: pd.DataFrame, tau_end: float) -> list[Claim]:
             for s in ("printed", "derived", "improved", "unperturbed")
             if s in g.index
         )
-        ok = g.loc["printed", "max_err_rel_amplitude"] < 0.02
+        ok = g.loc["printed", "max_err_rel_amplitude"] < VISUAL_FRACTION
+        spans = ", ".join(
+            f"{s} τ ≤ {g.loc[s, 'tau_visual']:.4g}"
+            for s in ("printed", "derived", "improved")
+            if s in g.index
+        )
         out.append(
             Claim(
                 f"{label}: the perturbation solution 'apparently' fits exactly",
-                "visually exact fit",
-                f"max error / amplitude over τ ∈ [0, {tau_end:g}]: {cells}",
+                f"visually exact fit (error < {100 * VISUAL_FRACTION:g} % of the amplitude)",
+                f"max error / amplitude over τ ∈ [0, {tau_end:g}]: {cells}; error below "
+                f"{100 * VISUAL_FRACTION:g} % for {spans}",
                 REPRODUCED if ok else DIFFERS,
                 "`fit_metrics` → results/validation/fit_metrics.csv",
             )
@@ -235,7 +258,9 @@ def _df_md(df: pd.DataFrame, floatfmt: str = ".3g") -> list[str]:
     cols = list(df.columns)
     out = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for row in df.itertuples(index=False):
-        cells = [format(v, floatfmt) if isinstance(v, float) else str(v) for v in row]
+        cells = [
+            format(v, floatfmt) if isinstance(v, float) else str(v).replace("|", "\\|") for v in row
+        ]
         out.append("| " + " | ".join(cells) + " |")
     return out
 
@@ -396,26 +421,29 @@ def build_report(paths: dict, config: dict) -> str:
 
 
 def _validity_lines(num: pd.DataFrame) -> list[str]:
+    """Where each solution stays within 1 % of the numerical one over the map's window."""
     out = []
-    ok = num.status == ""
+    ok = num["status"] == ""
     for v in ("printed", "derived", "improved", "unperturbed"):
         col = num.loc[ok, f"err_{v}"].dropna()
         if col.empty:
             continue
-        out.append(
-            f"- `{v}`: median max error {col.median():.2g} (relative to the ω̄x "
-            f"amplitude), {100 * (col < 0.01).mean():.0f} % of the {len(col)} valid grid "
-            f"points below 1 %, worst {col.max():.2g}."
+        bad = num.loc[ok & (num[f"err_{v}"] >= 0.01), "gamma"]
+        where = (
+            f"errors ≥ 1 % only for γ ∈ [{bad.min():.3f}, {bad.max():.3f}]"
+            if len(bad)
+            else "no point at or above 1 %"
         )
-    if "gamma" in num:
-        good = num.loc[ok & (num.err_derived < 0.01), "gamma"]
-        bad = num.loc[ok & (num.err_derived >= 0.01), "gamma"]
-        if len(bad) and len(good):
-            out.append(
-                f"- the derived variant exceeds 1 % error for γ in "
-                f"[{bad.min():.3f}, {bad.max():.3f}] on this grid; it is below 1 % for "
-                f"γ in [{good.min():.3f}, {good.max():.3f}]."
-            )
+        out.append(
+            f"- `{v}`: median max error {col.median():.2g} of the ω̄x amplitude; "
+            f"{100 * (col < 0.01).mean():.0f} % of the {len(col)} grid points below 1 %; "
+            f"{where}."
+        )
+    out.append(
+        "- The failure band of the `improved` variant is the resonance γ = 1 (the "
+        "closed form is singular there); the first-order variants also fail far from "
+        "it on this window because of their O(ε²τ) phase drift."
+    )
     return out
 
 

@@ -45,7 +45,10 @@ def axis(spec: dict, key: str) -> np.ndarray:
         raise ParameterError(f"{key}.n", f"must be an integer >= 1, got {n!r}")
     if n > 1 and not spec["min"] < spec["max"]:
         raise ParameterError(f"{key}.min", "must be < max")
-    return np.linspace(spec["min"], spec["max"], n) if n > 1 else np.array([spec["min"]], float)
+    if n == 1:
+        return np.array([spec["min"]], float)
+    ax = np.linspace(spec["min"], spec["max"], n)
+    return np.where(np.abs(ax) < 1e-12, 0.0, ax)  # k = 0 exactly, so the k1 = 0 cut exists
 
 
 @dataclass(frozen=True)
@@ -202,7 +205,13 @@ def minima_table(case: Case, cut_df: pd.DataFrame, sweep: dict) -> dict:
 
 
 def numerical_map_chunk(
-    case: Case, sweep: dict, spec: dict, rtol: float, atol: float, i: int, n: int,
+    case: Case,
+    sweep: dict,
+    spec: dict,
+    rtol: float,
+    atol: float,
+    i: int,
+    n: int,
     threads: int = 1,
 ) -> pd.DataFrame:
     """Chunk i of n of the numerical map: full equations (batched) against each KBM variant.

@@ -27,6 +27,7 @@ log = logging.getLogger(__name__)
 STATE_COLUMNS = ("omega_x", "omega_y", "omega_z", "alpha")
 VARIABLES = ("wx_bar", "wy_bar", "wz_bar", "alpha_bar")
 SOLUTIONS = ("numerical", *kbm.VARIANTS, "unperturbed")
+VISUAL_FRACTION = 0.02  # an error below 2 % of the amplitude is invisible at column width
 
 
 def integrator_convergence(case: Case, methods, rtols, t_end: float, dt: float) -> pd.DataFrame:
@@ -155,15 +156,20 @@ def fit_metrics(pc: pd.DataFrame) -> pd.DataFrame:
 
     For wz_bar (Fig 7) the amplitude is the numerical peak-to-peak variation about b, and
     the peak-to-peak of each solution is reported with its over/under-estimate in %.
+    ``tau_visual`` is the first tau at which the error exceeds VISUAL_FRACTION of the
+    amplitude (the window's end if never): how long the fit looks exact in a figure.
     """
     rows = []
+    tau = pc.tau.to_numpy()
     for v in VARIABLES:
         ref = pc[f"{v}_numerical"].to_numpy()
         p2p_ref = float(np.ptp(ref))
         amp = p2p_ref if v == "wz_bar" else float(np.max(np.abs(ref)))
         for s in SOLUTIONS[1:]:
             y = pc[f"{v}_{s}"].to_numpy()
-            err = float(np.max(np.abs(y - ref)))
+            dev = np.abs(y - ref)
+            err = float(np.max(dev))
+            above = np.flatnonzero(dev > VISUAL_FRACTION * amp)
             p2p = float(np.ptp(y))
             rows.append(
                 {
@@ -171,6 +177,7 @@ def fit_metrics(pc: pd.DataFrame) -> pd.DataFrame:
                     "solution": s,
                     "max_abs_err": err,
                     "max_err_rel_amplitude": err / amp if amp > 0 else np.nan,
+                    "tau_visual": float(tau[above[0]] if above.size else tau[-1]),
                     "peak_to_peak": p2p,
                     "peak_to_peak_numerical": p2p_ref,
                     "peak_to_peak_excess_pct": 100 * (p2p / p2p_ref - 1) if p2p_ref > 0 else np.nan,

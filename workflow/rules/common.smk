@@ -19,6 +19,12 @@ def _check_axes():
                 raise ValueError(
                     f"config {group}.{axis}: min ({ax['min']}) must be < max ({ax['max']})"
                 )
+    for key in ("numerical_map", "figures"):
+        if config[key]["shape_model"] not in config["sweep"]["shape_models"]:
+            raise ValueError(
+                f"config {key}.shape_model: {config[key]['shape_model']!r} must be one of "
+                f"sweep.shape_models {config['sweep']['shape_models']}"
+            )
     if config["validation_cases"][0] != config["case"]:
         raise ValueError("config validation_cases: the first entry must be `case`")
 

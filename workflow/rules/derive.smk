@@ -4,14 +4,16 @@
 rule tip_inertia:
     output:
         json="results/derivation/tip_inertia.json",
+    log:
+        "logs/tip_inertia.log",
+    benchmark:
+        "benchmarks/tip_inertia.tsv"
+    conda:
+        "../envs/pipeline.yaml"
     params:
         mass=config["sweep"]["mass"],
         density=config["sweep"]["density"],
         code=PKG_DIGEST,
-    log:
-        "logs/tip_inertia.log",
-    conda:
-        "../envs/pipeline.yaml"
     script:
         "../scripts/tip_inertia.py"
 
@@ -19,19 +21,19 @@ rule tip_inertia:
 rule derive_eom:
     output:
         json="results/derivation/eom_audit.json",
-    params:
-        case=config["case"],
-        t_end=config["derivation"]["printed_eom_t_end"],
-        code=PKG_DIGEST,
     log:
         "logs/derive_eom.log",
     benchmark:
         "benchmarks/derive_eom.tsv"
+    conda:
+        "../envs/pipeline.yaml"
     resources:
         mem_mb=2000,
         runtime=20,
-    conda:
-        "../envs/pipeline.yaml"
+    params:
+        case=config["case"],
+        t_end=config["derivation"]["printed_eom_t_end"],
+        code=PKG_DIGEST,
     script:
         "../scripts/derive_eom.py"
 
@@ -39,17 +41,17 @@ rule derive_eom:
 rule derive_kbm:
     output:
         json="results/derivation/kbm_audit.json",
-    params:
-        code=PKG_DIGEST,
     log:
         "logs/derive_kbm.log",
     benchmark:
         "benchmarks/derive_kbm.tsv"
+    conda:
+        "../envs/pipeline.yaml"
     resources:
         mem_mb=4000,
         runtime=30,
-    conda:
-        "../envs/pipeline.yaml"
+    params:
+        code=PKG_DIGEST,
     script:
         "../scripts/derive_kbm.py"
 
@@ -61,12 +63,14 @@ rule errata:
     output:
         checks="results/derivation/checks.json",
         errata=report("results/derivation/errata.md", category="Derivation"),
-    params:
-        code=PKG_DIGEST,
     log:
         "logs/errata.log",
+    benchmark:
+        "benchmarks/errata.tsv"
     conda:
         "../envs/pipeline.yaml"
+    params:
+        code=PKG_DIGEST,
     script:
         "../scripts/errata.py"
 

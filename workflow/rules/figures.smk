@@ -7,15 +7,17 @@ rule fig3:
         style=STYLE,
     output:
         pdf="paper_figures/fig3.pdf",
-        png=report("paper_figures/fig3.png", caption="../report/fig3.rst", category="Figs 3-4"),
+        png=report(
+            "paper_figures/fig3.png", caption="../report/fig3.rst", category="Figs 3-4"
+        ),
         info="results/figures/fig3.json",
-    params:
-        figures=config["figures"],
-        code=figure_digest("fig3"),
     log:
         "logs/figures/fig3.log",
     conda:
         "../envs/pipeline.yaml"
+    params:
+        figures=config["figures"],
+        code=figure_digest("fig3"),
     script:
         "../scripts/figure.py"
 
@@ -27,15 +29,17 @@ rule fig4:
         style=STYLE,
     output:
         pdf="paper_figures/fig4.pdf",
-        png=report("paper_figures/fig4.png", caption="../report/fig4.rst", category="Figs 3-4"),
+        png=report(
+            "paper_figures/fig4.png", caption="../report/fig4.rst", category="Figs 3-4"
+        ),
         info="results/figures/fig4.json",
-    params:
-        figures=config["figures"],
-        code=figure_digest("fig4"),
     log:
         "logs/figures/fig4.log",
     conda:
         "../envs/pipeline.yaml"
+    params:
+        figures=config["figures"],
+        code=figure_digest("fig4"),
     script:
         "../scripts/figure.py"
 
@@ -46,17 +50,21 @@ rule fig5_8:
         style=STYLE,
     output:
         pdf="paper_figures/fig{n}.pdf",
-        png=report("paper_figures/fig{n}.png", caption="../report/fig5_8.rst", category="Figs 5-8"),
+        png=report(
+            "paper_figures/fig{n}.png",
+            caption="../report/fig5_8.rst",
+            category="Figs 5-8",
+        ),
         info="results/figures/fig{n}.json",
+    log:
+        "logs/figures/fig{n}.log",
     wildcard_constraints:
         n="[5-8]",
+    conda:
+        "../envs/pipeline.yaml"
     params:
         figures=config["figures"],
         code=figure_digest("fig5_8"),
-    log:
-        "logs/figures/fig{n}.log",
-    conda:
-        "../envs/pipeline.yaml"
     script:
         "../scripts/figure.py"
 
@@ -68,16 +76,20 @@ rule fig_validity:
         style=STYLE,
     output:
         pdf="results/figures/fig_validity.pdf",
-        png=report("results/figures/fig_validity.png", caption="../report/fig_validity.rst",
-                   category="Beyond the paper"),
+        png=report(
+            "results/figures/fig_validity.png",
+            caption="../report/fig_validity.rst",
+            category="Beyond the paper",
+        ),
         info="results/figures/fig_validity.json",
-    params:
-        figures=config["figures"],
-        code=figure_digest("fig_validity"),
     log:
         "logs/figures/fig_validity.log",
     conda:
         "../envs/pipeline.yaml"
+    params:
+        figures=config["figures"],
+        code=figure_digest("fig_validity"),
+        map_model=config["numerical_map"]["shape_model"],
     script:
         "../scripts/figure.py"
 
@@ -89,16 +101,19 @@ rule fig_epsilon:
         style=STYLE,
     output:
         pdf="results/figures/fig_epsilon.pdf",
-        png=report("results/figures/fig_epsilon.png", caption="../report/fig_epsilon.rst",
-                   category="Beyond the paper"),
+        png=report(
+            "results/figures/fig_epsilon.png",
+            caption="../report/fig_epsilon.rst",
+            category="Beyond the paper",
+        ),
         info="results/figures/fig_epsilon.json",
-    params:
-        figures=config["figures"],
-        code=figure_digest("fig_epsilon"),
     log:
         "logs/figures/fig_epsilon.log",
     conda:
         "../envs/pipeline.yaml"
+    params:
+        figures=config["figures"],
+        code=figure_digest("fig_epsilon"),
     script:
         "../scripts/figure.py"
 
@@ -110,16 +125,19 @@ rule fig_pointing:
         style=STYLE,
     output:
         pdf="results/figures/fig_pointing.pdf",
-        png=report("results/figures/fig_pointing.png", caption="../report/fig_pointing.rst",
-                   category="Beyond the paper"),
+        png=report(
+            "results/figures/fig_pointing.png",
+            caption="../report/fig_pointing.rst",
+            category="Beyond the paper",
+        ),
         info="results/figures/fig_pointing.json",
-    params:
-        figures=config["figures"],
-        code=figure_digest("fig_pointing"),
     log:
         "logs/figures/fig_pointing.log",
     conda:
         "../envs/pipeline.yaml"
+    params:
+        figures=config["figures"],
+        code=figure_digest("fig_pointing"),
     script:
         "../scripts/figure.py"
 

@@ -4,20 +4,20 @@
 rule nutation_map:
     output:
         table="results/pointing/nutation_map.parquet",
+    log:
+        "logs/nutation_map.log",
+    benchmark:
+        "benchmarks/nutation_map.tsv"
+    conda:
+        "../envs/pipeline.yaml"
+    resources:
+        mem_mb=2000,
     params:
         case=config["case"],
         sweep=config["sweep"],
         model=config["figures"]["shape_model"],
         pointing=config["pointing"],
         code=PKG_DIGEST,
-    log:
-        "logs/nutation_map.log",
-    benchmark:
-        "benchmarks/nutation_map.tsv"
-    resources:
-        mem_mb=2000,
-    conda:
-        "../envs/pipeline.yaml"
     script:
         "../scripts/nutation_map.py"
 

@@ -18,18 +18,20 @@ rule report:
         comparison=f"results/validation/comparison_{CASE_NAME}_figure.parquet",
         fig_pointing="results/figures/fig_pointing.json",
         figures=expand("paper_figures/fig{n}.png", n=range(3, 9)),
-        extra=expand("results/figures/fig_{name}.png", name=("validity", "epsilon", "pointing")),
+        extra=expand(
+            "results/figures/fig_{name}.png", name=("validity", "epsilon", "pointing")
+        ),
         rrds=expand("results/rerun/{case}.rrd", case=VALIDATION_CASES),
     output:
         md="results/report.md",
         html="results/report.html",
-    params:
-        config={"figures": config["figures"], "paper_case": config["paper_case"]},
-        code=PKG_DIGEST,
     log:
         "logs/report.log",
     conda:
         "../envs/pipeline.yaml"
+    params:
+        config={"figures": config["figures"], "paper_case": config["paper_case"]},
+        code=PKG_DIGEST,
     script:
         "../scripts/report.py"
 

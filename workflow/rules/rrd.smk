@@ -6,18 +6,18 @@ rule record_case:
         table="results/validation/comparison_{case}_long.parquet",
     output:
         rrd="results/rerun/{case}.rrd",
-    params:
-        case=lambda w: VALIDATION_CASES[w.case],
-        integrator=config["integrator"],
-        code=PKG_DIGEST,
     log:
         "logs/record_case/{case}.log",
     benchmark:
         "benchmarks/record_case/{case}.tsv"
-    resources:
-        mem_mb=2000,
     conda:
         "../envs/pipeline.yaml"
+    resources:
+        mem_mb=2000,
+    params:
+        case=lambda w: VALIDATION_CASES[w.case],
+        integrator=config["integrator"],
+        code=PKG_DIGEST,
     script:
         "../scripts/record_case.py"
 

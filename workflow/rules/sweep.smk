@@ -4,20 +4,20 @@
 rule sweep_chunk:
     output:
         table="results/sweep/chunks/{scatteritem}.parquet",
-    params:
-        case=config["case"],
-        sweep=config["sweep"],
-        code=PKG_DIGEST,
     log:
         "logs/sweep_chunk/{scatteritem}.log",
     benchmark:
         "benchmarks/sweep_chunk/{scatteritem}.tsv"
+    conda:
+        "../envs/pipeline.yaml"
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
-    conda:
-        "../envs/pipeline.yaml"
+    params:
+        case=config["case"],
+        sweep=config["sweep"],
+        code=PKG_DIGEST,
     script:
         "../scripts/sweep_chunk.py"
 
@@ -41,16 +41,16 @@ rule sweep_cut:
     output:
         table="results/sweep/cut_k1_0.parquet",
         minimum="results/sweep/minimum.json",
-    params:
-        case=config["case"],
-        sweep=config["sweep"],
-        code=PKG_DIGEST,
     log:
         "logs/sweep_cut.log",
     benchmark:
         "benchmarks/sweep_cut.tsv"
     conda:
         "../envs/pipeline.yaml"
+    params:
+        case=config["case"],
+        sweep=config["sweep"],
+        code=PKG_DIGEST,
     script:
         "../scripts/sweep_cut.py"
 
@@ -60,22 +60,22 @@ rule numerical_map_chunk:
         verdict="results/validation/integrators_verdict.json",
     output:
         table="results/sweep/numerical_chunks/{scatteritem}.parquet",
+    log:
+        "logs/numerical_map_chunk/{scatteritem}.log",
+    benchmark:
+        "benchmarks/numerical_map_chunk/{scatteritem}.tsv"
+    conda:
+        "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
     params:
         case=config["case"],
         sweep=config["sweep"],
         numerical_map=config["numerical_map"],
         integrator=config["integrator"],
         code=PKG_DIGEST,
-    log:
-        "logs/numerical_map_chunk/{scatteritem}.log",
-    benchmark:
-        "benchmarks/numerical_map_chunk/{scatteritem}.tsv"
-    threads: 1
-    resources:
-        mem_mb=2000,
-        runtime=30,
-    conda:
-        "../envs/pipeline.yaml"
     script:
         "../scripts/numerical_map_chunk.py"
 

@@ -5,20 +5,20 @@ rule validate_integrators:
     output:
         table="results/validation/integrators.csv",
         verdict="results/validation/integrators_verdict.json",
-    params:
-        cases=list(VALIDATION_CASES.values()),
-        validation=config["validation"],
-        code=PKG_DIGEST,
     log:
         "logs/validate_integrators.log",
     benchmark:
         "benchmarks/validate_integrators.tsv"
+    conda:
+        "../envs/pipeline.yaml"
     threads: 1
     resources:
         mem_mb=1000,
         runtime=20,
-    conda:
-        "../envs/pipeline.yaml"
+    params:
+        cases=list(VALIDATION_CASES.values()),
+        validation=config["validation"],
+        code=PKG_DIGEST,
     script:
         "../scripts/validate_integrators.py"
 
@@ -28,8 +28,16 @@ rule comparison:
         verdict="results/validation/integrators_verdict.json",
     output:
         table="results/validation/comparison_{case}_{window}.parquet",
+    log:
+        "logs/comparison/{case}_{window}.log",
+    benchmark:
+        "benchmarks/comparison/{case}_{window}.tsv"
     wildcard_constraints:
         window="figure|long",
+    conda:
+        "../envs/pipeline.yaml"
+    resources:
+        mem_mb=2000,
     params:
         case=lambda w: VALIDATION_CASES[w.case],
         tau_end=lambda w: config["paper_case"][f"{w.window}_tau_end"],
@@ -37,14 +45,6 @@ rule comparison:
         integrator=config["integrator"],
         boresight=config["pointing"]["boresight"],
         code=PKG_DIGEST,
-    log:
-        "logs/comparison/{case}_{window}.log",
-    benchmark:
-        "benchmarks/comparison/{case}_{window}.tsv"
-    resources:
-        mem_mb=2000,
-    conda:
-        "../envs/pipeline.yaml"
     script:
         "../scripts/comparison.py"
 
@@ -57,15 +57,15 @@ rule fit_metrics:
         fit="results/validation/fit_metrics.csv",
         fit_long="results/validation/fit_metrics_long.csv",
         frequencies="results/validation/frequencies.csv",
-    params:
-        case=config["case"],
-        code=PKG_DIGEST,
     log:
         "logs/fit_metrics.log",
     benchmark:
         "benchmarks/fit_metrics.tsv"
     conda:
         "../envs/pipeline.yaml"
+    params:
+        case=config["case"],
+        code=PKG_DIGEST,
     script:
         "../scripts/fit_metrics.py"
 
@@ -76,19 +76,19 @@ rule epsilon_study:
     output:
         table="results/validation/epsilon_study.csv",
         slopes="results/validation/epsilon_slopes.csv",
+    log:
+        "logs/epsilon_study.log",
+    benchmark:
+        "benchmarks/epsilon_study.tsv"
+    conda:
+        "../envs/pipeline.yaml"
+    resources:
+        mem_mb=2000,
     params:
         case=config["case"],
         study=config["epsilon_study"],
         integrator=config["integrator"],
         code=PKG_DIGEST,
-    log:
-        "logs/epsilon_study.log",
-    benchmark:
-        "benchmarks/epsilon_study.tsv"
-    resources:
-        mem_mb=2000,
-    conda:
-        "../envs/pipeline.yaml"
     script:
         "../scripts/epsilon_study.py"
 

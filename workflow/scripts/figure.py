@@ -24,7 +24,10 @@ elif rule == "fig5_8":
     var = {"5": "wx_bar", "6": "wy_bar", "7": "wz_bar", "8": "alpha_bar"}[snakemake.wildcards.n]
     info = figures.fig5_8(read_table(inp.table), var, **files)
 elif rule == "fig_validity":
-    info = figures.fig_validity(read_table(inp.numerical), read_table(inp.table), model, **files)
+    map_model = snakemake.params.map_model
+    info = figures.fig_validity(
+        read_table(inp.numerical), read_table(inp.table), map_model, **files
+    )
 elif rule == "fig_epsilon":
     info = figures.fig_epsilon(read_table(inp.table), read_table(inp.slopes), **files)
 elif rule == "fig_pointing":
