@@ -6,6 +6,7 @@ assert on the values in its outputs, on incremental behaviour and on bad configs
 
 from __future__ import annotations
 
+import contextlib
 import json
 import shutil
 import subprocess
@@ -107,8 +108,11 @@ def test_sweep_outputs(run):
     minimum = json.loads((run / "results/sweep/minimum.json").read_text())
     assert minimum["paper"] == {"k2": -0.25, "inertia": [26.5, 21.2, 21.2]}
     num = pd.read_parquet(run / "results/sweep/numerical_map.parquet")
-    assert len(num) == 9 and (num.status == "").all()
-    assert (num.err_derived < num.err_unperturbed).all()
+    assert len(num) == 9 and (num["status"] == "").all()
+    off = (num.gamma - 1).abs() > 0.2  # away from the gamma = 1 resonance
+    assert off.sum() >= 4
+    assert (num.err_derived[off] < num.err_unperturbed[off]).all()
+    assert (num.err_improved[off] < num.err_derived[off]).all()
 
 
 def test_validation_outputs(run):
@@ -145,30 +149,35 @@ def test_report(run):
     assert html.startswith("<!DOCTYPE html>") and "data:image/png;base64" in html
 
 
-def test_library_edit_reruns_dependents(run, tmp_path):
-    wd = _copy_workflow(tmp_path)
-    shutil.copytree(run / "results", wd / "results")
-    shutil.copytree(run / "paper_figures", wd / "paper_figures")
-    shutil.copytree(run / ".snakemake", wd / ".snakemake")
-    assert "Nothing to be done" in smk(wd, "-n").stdout
-    kbm = wd / "src/dualspin/kbm.py"
-    kbm.write_text(kbm.read_text() + "\n# edited\n")
-    out = smk(wd, "-n", "--quiet", "rules").stdout
+@contextlib.contextmanager
+def _edited(path: Path, edit):
+    """Temporarily edit a source file of the finished run (dry runs only; restored after)."""
+    original = path.read_text()
+    path.write_text(edit(original))
+    try:
+        yield
+    finally:
+        path.write_text(original)
+
+
+def test_library_edit_reruns_dependents(run):
+    def edit(src):
+        return src + "\n# edited\n"
+
+    with _edited(run / "src/dualspin/kbm.py", edit):
+        out = smk(run, "-n", "--quiet", "rules").stdout
     assert "sweep_chunk" in out and "report" in out
+    assert "Nothing to be done" in smk(run, "-n").stdout
 
 
-def test_figure_edit_reruns_only_that_figure(run, tmp_path):
-    wd = _copy_workflow(tmp_path)
-    shutil.copytree(run / "results", wd / "results")
-    shutil.copytree(run / "paper_figures", wd / "paper_figures")
-    shutil.copytree(run / ".snakemake", wd / ".snakemake")
-    fig = wd / "src/dualspin/figures.py"
-    src = fig.read_text()
-    head = src.index("def fig4(")
-    body = src.index(":\n", src.index(")", head)) + 2
-    fig.write_text(src[:body] + "    # restyled\n" + src[body:])
-    res = smk(wd, "-n", "--quiet", "rules")
-    jobs = res.stdout
+def test_figure_edit_reruns_only_that_figure(run):
+    def edit(src):
+        head = src.index("def fig4(")
+        body = src.index(":\n", src.index(")", head)) + 2
+        return src[:body] + "    # restyled\n" + src[body:]
+
+    with _edited(run / "src/dualspin/figures.py", edit):
+        jobs = smk(run, "-n", "--quiet", "rules").stdout
     assert "fig4" in jobs and "fig3" not in jobs and "fig5_8" not in jobs
     assert "sweep_chunk" not in jobs and "numerical_map_chunk" not in jobs
 

@@ -32,11 +32,15 @@ def _check_axes():
 _check_axes()
 
 
-def _source_digest(root="src/dualspin"):
-    """Hash of the library sources: in params, so library edits re-run dependent jobs."""
+def _source_digest(root="src/dualspin", exclude=("figures.py",)):
+    """Hash of the library sources: in params, so library edits re-run dependent jobs.
+
+    The figures module is left out: figure rules carry their own per-figure digest.
+    """
     h = hashlib.sha256()
     for p in sorted(Path(workflow.basedir, root).rglob("*.py")):
-        h.update(p.read_bytes())
+        if p.name not in exclude:
+            h.update(p.read_bytes())
     return h.hexdigest()[:16]
 
 
