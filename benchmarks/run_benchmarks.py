@@ -443,7 +443,7 @@ def snakemake_section() -> dict:
         out["wall_s"] = stamps[-1] - stamps[0] if len(stamps) > 1 else None
     else:
         out["wall_s"] = None
-        out["note"] = "no .snakemake/log yet: run `make paper` first"
+        out["note"] = "no .snakemake/log yet: run `python3 bootstrap.py reproduce` first"
     frames = []
     bench = ROOT / "benchmarks"
     for tsv in sorted(bench.glob("**/*.tsv")):
