@@ -18,6 +18,7 @@ numerical_map:
   shape_model: box
   tau_end: 40.0
   dtau: 0.5
+  record_points: [[0.0, -0.25]]
 validation:
   methods: [DOP853, LSODA]
   rtols: [1.0e-6, 1.0e-8]

@@ -139,6 +139,14 @@ def test_figures_and_recordings(run):
     tau, wx = read_scalar_series(run / "results/rerun/paper_eq63.rrd", "/omega_bar/x/numerical")
     assert len(wx) == len(pc)
     assert np.allclose(wx, pc.wx_bar_numerical, rtol=0, atol=1e-12)
+    # the optional per-point recording of the numerical map (config/test.yaml lists one point)
+    from dualspin.recording import read_properties
+
+    point = run / "results/rerun/map/box_k1_0_k2_-0.25.rrd"
+    props = read_properties(point)
+    assert float(props["map_point"]["k2"]) == -0.25
+    _, wx = read_scalar_series(point, "/omega_bar/x/kbm_derived")
+    assert len(wx) == 81  # tau in [0, 40] at dtau 0.5
 
 
 def test_report(run):

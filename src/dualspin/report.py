@@ -148,6 +148,42 @@ def _minimum_claims(minimum: dict, figures: dict) -> list[Claim]:
     return out
 
 
+def _nearest(minimum: dict, shape: str, variant: str):
+    ms = [m for m in minimum["minima"] if m["shape"] == shape and m["variant"] == variant]
+    return min(ms, key=lambda m: m["distance_to_paper"]) if ms else None
+
+
+def _reading_paragraph(minimum: dict, cut: pd.DataFrame, tip: dict) -> str:
+    """Which shape model and variant reproduce Fig 4, and is Eq 63 consistent with the map?"""
+    box_p, box_d = _nearest(minimum, "box", "printed"), _nearest(minimum, "box", "derived")
+    anc = _nearest(minimum, "eq63_anchored", "printed")
+    box = next(m for m in tip["models"] if m["model"] == "box")
+    parts = ["**Which reading reproduces the paper.**"]
+    if box_p:
+        parts.append(
+            f"With the homogeneous tip of Eq 62 (20 kg at 100 kg/m³; box, ellipsoid and "
+            f"elliptic cylinder differ only by a constant factor) the printed coefficients put "
+            f"a local minimum at k2 = {box_p['k2']:.3f} (box), as the paper says (−0.25); the "
+            f"tip inertias there are ({', '.join(f'{v:.3g}' for v in box_p['inertia'])}) kg m², "
+            f"not Eq 63's (26.5, 21.2, 21.2), which have the same ratios but are "
+            f"{box['ratio_paper_over_model']:.1f} times larger."
+        )
+    if box_d:
+        parts.append(
+            f"The corrected (derived) coefficients move that minimum to k2 = {box_d['k2']:.3f}."
+        )
+    g = cut[(cut.shape_model == "eq63_anchored") & cut.gamma.notna()]
+    if anc is not None and len(g):
+        parts.append(
+            f"Scaled to Eq 63 (`eq63_anchored`), the printed minimum lies at "
+            f"k2 = {anc['k2']:.3f} and γ stays in [{g.gamma.min():.3f}, {g.gamma.max():.3f}] "
+            f"along k1 = 0, so the γ = 1 resonance ridge of Fig 3 cannot appear there: Eq 63's "
+            f"magnitudes are not consistent with the map, its ratios are."
+        )
+    parts.append("Figs 5-8 use Eq 63 as printed (γ = 0.297), as the paper does.")
+    return " ".join(parts)
+
+
 def _resonance_claim(cut: pd.DataFrame, figures: dict) -> Claim:
     cells = []
     for model, g in cut[cut.variant == figures["variant"]].groupby("shape_model"):
@@ -296,6 +332,7 @@ def build_report(paths: dict, config: dict) -> str:
     nut_rigid = float(pc.nutation_deg_rigid.iloc[0])
     nut_num = pc.nutation_deg_numerical.to_numpy()
     pointing = _json(paths["fig_pointing"])
+    dn = float(np.max(np.abs(pc.nutation_deg_derived - pc.nutation_deg_numerical)))
 
     md = [
         "# Reproduction report: Stabb & Schlack (1993)",
@@ -334,6 +371,8 @@ def build_report(paths: dict, config: dict) -> str:
         ),
         "",
         "## Figures 3 and 4: the perturbation map over the tip shape",
+        "",
+        _reading_paragraph(minimum, cut, tip),
         "",
         "![Fig 3](../paper_figures/fig3.png)",
         "",
@@ -398,7 +437,11 @@ def build_report(paths: dict, config: dict) -> str:
         f"{nut_rigid:.4f}° = {3600 * nut_rigid:.0f}″; with the torsional tip it varies between "
         f"{nut_num.min():.4f}° and {nut_num.max():.4f}° "
         f"({3600 * nut_num.min():.0f}″ to {3600 * nut_num.max():.0f}″) over the figure span. "
-        + _pointing_sentence(pointing),
+        + _pointing_sentence(pointing)
+        + f" The closed-form (KBM derived) nutation angle follows the numerical one to "
+        f"{dn:.2g}° ({3600 * dn:.1f}″) over the figure span, "
+        f"{100 * dn / np.ptp(nut_num):.1f} % of its variation, the same relative size as the "
+        f"KBM error of the rates there.",
         "",
         "## Integrator validation",
         "",

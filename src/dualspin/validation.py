@@ -307,3 +307,13 @@ def recording_inputs(pc: pd.DataFrame) -> tuple[pd.DataFrame, dict[str, pd.DataF
         name = s if s == "unperturbed" else f"kbm_{s}"
         overlays[name] = pd.DataFrame({"tau": pc.tau, **{v: pc[f"{v}_{s}"] for v in VARIABLES}})
     return traj, overlays
+
+
+def map_point_case(
+    case: Case, k1: float, k2: float, mass: float, density: float, model: str
+) -> Case:
+    """The base case with the tip of shape (k1, k2) (Eq 61), as in the sweeps."""
+    from dualspin.shapes import tip_inertia
+
+    ix, iy, iz = (float(v) for v in tip_inertia(k1, k2, mass, density, model))
+    return replace(case.with_tip(ix, iy, iz), name=f"{case.name}_{model}_k1_{k1:g}_k2_{k2:g}")

@@ -73,3 +73,7 @@ def figure_digest(*names, module="src/dualspin/figures.py"):
         if not is_figure or name in names:
             h.update(ast.get_source_segment(src, node).encode())
     return h.hexdigest()[:16]
+
+
+wildcard_constraints:
+    case="[A-Za-z0-9_.-]+",

@@ -23,3 +23,30 @@ rule record_case:
 
 
 ALL_OUTPUTS += expand("results/rerun/{case}.rrd", case=VALIDATION_CASES)
+
+
+rule record_map_point:
+    input:
+        verdict="results/validation/integrators_verdict.json",
+    output:
+        rrd="results/rerun/map/{model}_k1_{k1}_k2_{k2}.rrd",
+    log:
+        "logs/record_map_point/{model}_k1_{k1}_k2_{k2}.log",
+    conda:
+        "../envs/pipeline.yaml"
+    resources:
+        mem_mb=2000,
+    params:
+        case=config["case"],
+        sweep=config["sweep"],
+        numerical_map=config["numerical_map"],
+        integrator=config["integrator"],
+        code=PKG_DIGEST,
+    script:
+        "../scripts/record_map_point.py"
+
+
+ALL_OUTPUTS += [
+    f"results/rerun/map/{config['numerical_map']['shape_model']}_k1_{k1:g}_k2_{k2:g}.rrd"
+    for k1, k2 in config["numerical_map"].get("record_points", [])
+]

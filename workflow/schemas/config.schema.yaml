@@ -73,6 +73,15 @@ properties:
       shape_model: {$ref: "#/$defs/shape_model"}
       tau_end: {type: number, exclusiveMinimum: 0}
       dtau: {type: number, exclusiveMinimum: 0}
+      record_points:
+        description: (k1, k2) points of the map that also get a Rerun recording (off when empty)
+        type: array
+        default: []
+        items:
+          type: array
+          minItems: 2
+          maxItems: 2
+          items: {type: number, exclusiveMinimum: -1, exclusiveMaximum: 1}
   validation:
     type: object
     additionalProperties: false

@@ -1,0 +1,27 @@
+"""A Rerun recording of one point of the numerical map (full equations vs KBM)."""
+
+import logging
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from snakemake.iocontainers import snakemake
+
+from dualspin.integrate import Integrator
+from dualspin.parameters import load_case
+from dualspin.recording import write_recording
+from dualspin.validation import comparison_table, map_point_case, recording_inputs
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+p, w = snakemake.params, snakemake.wildcards
+case = map_point_case(
+    load_case(p.case), float(w.k1), float(w.k2), p.sweep["mass"], p.sweep["density"], w.model
+)
+nm = p.numerical_map
+table = comparison_table(case, nm["tau_end"], nm["dtau"], Integrator(**p.integrator))
+traj, overlays = recording_inputs(table)
+props = {
+    "map_point": {"k1": float(w.k1), "k2": float(w.k2), "shape_model": w.model},
+    "integrator": p.integrator,
+    "pipeline": {"code": p.code},
+}
+write_recording(snakemake.output.rrd, case, traj, overlays, properties=props)
