@@ -50,12 +50,12 @@ from scipy.integrate import solve_ivp
 
 from dualspin import eom
 from dualspin.batch import params_from_cases, solve_batch, t_from_tau, y0_from_cases
-from dualspin.errors import ParameterError
 from dualspin.integrate import time_grid
 from dualspin.io import write_json
 from dualspin.parameters import Case, load_case
 from dualspin.scaling import omega_z_prime, to_barred
 from dualspin.shapes import realisable_k, tip_inertia
+from dualspin.sweep import random_cases
 
 ROOT = Path(__file__).resolve().parents[1]
 RTOL, ATOL = 1e-10, 1e-12
@@ -99,28 +99,6 @@ def baseline_y(case: Case, t: np.ndarray):
     if not sol.success:
         raise RuntimeError(f"baseline failed for {case.name}: {sol.message}")
     return sol.y, sol.nfev
-
-
-def random_cases(base: Case, n: int, model: str, mass: float, density: float,
-                 seed: int = 8) -> list[Case]:
-    """Base spacecraft with random tip shapes (|k| < 0.9, Eq 61) and random initial rates."""
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < n:
-        ix, iy, iz = (float(v) for v in tip_inertia(*rng.uniform(-0.9, 0.9, 2), mass, density,
-                                                    model))
-        d = base.to_dict()
-        d["tip"] = {"inertia": [ix, iy, iz]}
-        d["initial"] = {
-            "omega": [rng.uniform(-0.15, 0.15), rng.uniform(-0.15, 0.15), rng.uniform(0.05, 0.3)],
-            "omega_s": rng.uniform(30.0, 80.0), "alpha": rng.uniform(-0.15, 0.15),
-            "alpha_dot": rng.uniform(-0.3, 0.3),
-        }
-        try:
-            out.append(Case.from_dict(d, name=f"random{len(out)}"))
-        except ParameterError:  # tip inertia not below A or C: not a valid spacecraft
-            continue
-    return out
 
 
 def barred_diff(case: Case, t, y_fast, y_ref) -> float:
@@ -188,7 +166,8 @@ def trajectories(quick: bool, cfg: dict) -> tuple[dict, dict, dict]:
     n_batch, n_ref = (40, 2) if quick else (200, 5)
     reps = 1 if quick else 3
     sweep, spec = cfg["sweep"], cfg["numerical_map"]
-    rnd = random_cases(base, n_batch, spec["shape_model"], sweep["mass"], sweep["density"])
+    rnd = random_cases(base, n_batch, spec["shape_model"], sweep["mass"], sweep["density"],
+                       seed=8)
     T = t_from_tau(rnd, tau)
     P, Y = params_from_cases(rnd), y0_from_cases(rnd)
 

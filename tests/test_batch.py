@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from dualspin import Case, DualspinError, ParameterError, eom, load_case
+from dualspin import Case, DualspinError, ParameterError, eom, load_case, sweep
 from dualspin.batch import (
     MAX_STEPS,
     NON_FINITE,
@@ -21,32 +21,15 @@ from dualspin.batch import (
     y0_from_cases,
 )
 from dualspin.scaling import to_barred
-from dualspin.shapes import tip_inertia
 
 PAPER = Path(__file__).parents[1] / "config" / "cases" / "paper_eq63.yaml"
 RTOL, ATOL = 1e-10, 1e-12
 TAU = np.linspace(0.0, 200.0, 2001)
 
 
-def random_cases(n: int, seed: int = 1993) -> list[Case]:
-    """Paper spacecraft (Eq 62) with random tip shapes (|k1|, |k2| < 0.9, Eq 61) and rates."""
-    rng = np.random.default_rng(seed)
-    base = load_case(PAPER).to_dict()
-    cases = []
-    while len(cases) < n:
-        inertia = [float(v) for v in tip_inertia(*rng.uniform(-0.9, 0.9, 2), 20.0, 100.0)]
-        base["tip"] = {"inertia": inertia}
-        base["initial"] = {
-            "omega": [rng.uniform(-0.15, 0.15), rng.uniform(-0.15, 0.15), rng.uniform(0.05, 0.3)],
-            "omega_s": rng.uniform(30.0, 80.0),
-            "alpha": rng.uniform(-0.15, 0.15),
-            "alpha_dot": rng.uniform(-0.3, 0.3),
-        }
-        try:
-            cases.append(Case.from_dict(base, name=f"random{len(cases)}"))
-        except ParameterError:  # tip inertia not below A or C: not a valid spacecraft
-            continue
-    return cases
+def random_cases(n: int) -> list[Case]:
+    """Paper spacecraft (Eq 62) with random tip shapes and rates."""
+    return sweep.random_cases(load_case(PAPER), n, seed=1993)
 
 
 @pytest.fixture(scope="module")

@@ -342,3 +342,29 @@ def nutation_map(case: Case, sweep: dict, model: str, tau_end: float, dtau: floa
             )
         log.info("nutation map: variant %s done", variant)
     return gather(frames)
+
+
+def random_cases(base: Case, n: int, model: str = "box", mass: float = 20.0,
+                 density: float = 100.0, seed: int = 1993) -> list[Case]:
+    """``base`` with n random tip shapes (|k1|, |k2| < 0.9, Eq 61) and random initial rates.
+
+    Draws that are not a valid spacecraft (a tip inertia not below A or C) are skipped.
+    """
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        ix, iy, iz = (float(v) for v in tip_inertia(*rng.uniform(-0.9, 0.9, 2), mass, density,
+                                                    model))
+        d = base.to_dict()
+        d["tip"] = {"inertia": [ix, iy, iz]}
+        d["initial"] = {
+            "omega": [rng.uniform(-0.15, 0.15), rng.uniform(-0.15, 0.15), rng.uniform(0.05, 0.3)],
+            "omega_s": rng.uniform(30.0, 80.0),
+            "alpha": rng.uniform(-0.15, 0.15),
+            "alpha_dot": rng.uniform(-0.3, 0.3),
+        }
+        try:
+            out.append(Case.from_dict(d, name=f"random{len(out)}"))
+        except ParameterError:
+            continue
+    return out
