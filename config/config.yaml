@@ -49,6 +49,9 @@ epsilon_study:                              # order of accuracy (barred quantiti
   tau_window: 100.0
   dtau: 0.1
 
+recording:                                  # Rerun recordings (results/rerun/*.rrd)
+  dtau: 0.5                                 # sample step of the long-window recordings (a multiple
+                                            # of paper_case.dtau): ~6 MB per 2000-tau case
 pointing:
   boresight: [1.0, 0.0, 0.0]                # payload boresight in platform axes
   map_tau_end: 200.0                        # peak nutation over the (k1, k2) map, from the KBM series

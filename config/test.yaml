@@ -34,6 +34,8 @@ epsilon_study:
   epsilons: [0.02, 0.01]
   tau_window: 20.0
   dtau: 0.5
+recording:
+  dtau: 0.5
 pointing:
   boresight: [1.0, 0.0, 0.0]
   map_tau_end: 40.0

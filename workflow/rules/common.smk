@@ -25,6 +25,12 @@ def _check_axes():
                 f"config {key}.shape_model: {config[key]['shape_model']!r} must be one of "
                 f"sweep.shape_models {config['sweep']['shape_models']}"
             )
+    ratio = config["recording"]["dtau"] / config["paper_case"]["dtau"]
+    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        raise ValueError(
+            f"config recording.dtau: {config['recording']['dtau']} must be a whole multiple "
+            f"of paper_case.dtau ({config['paper_case']['dtau']})"
+        )
     if config["validation_cases"][0] != config["case"]:
         raise ValueError("config validation_cases: the first entry must be `case`")
 
@@ -49,6 +55,7 @@ PY = sys.executable
 STYLE = workflow.source_path("../../src/dualspin/styles/paper.mplstyle")
 CASE_NAME = Path(config["case"]).stem
 VALIDATION_CASES = {Path(p).stem: p for p in config["validation_cases"]}
+RECORDING_STRIDE = round(config["recording"]["dtau"] / config["paper_case"]["dtau"])
 ALL_OUTPUTS = []
 
 

@@ -16,6 +16,7 @@ rule record_case:
         mem_mb=2000,
     params:
         case=lambda w: VALIDATION_CASES[w.case],
+        stride=RECORDING_STRIDE,
         integrator=config["integrator"],
         code=PKG_DIGEST,
     script:

@@ -22,7 +22,7 @@ $defs:
     type: string
     enum: [box, ellipsoid, elliptic_cylinder, eq63_anchored]
 required: [case, validation_cases, integrator, derivation, sweep, numerical_map, validation,
-           paper_case, epsilon_study, pointing, figures]
+           paper_case, epsilon_study, pointing, figures, recording]
 properties:
   case: {type: string, pattern: "\\.ya?ml$"}
   validation_cases:
@@ -120,6 +120,12 @@ properties:
       boresight: {type: array, minItems: 3, maxItems: 3, items: {type: number}}
       map_tau_end: {type: number, exclusiveMinimum: 0}
       map_dtau: {type: number, exclusiveMinimum: 0}
+  recording:
+    type: object
+    additionalProperties: false
+    required: [dtau]
+    properties:
+      dtau: {type: number, exclusiveMinimum: 0}
   figures:
     type: object
     additionalProperties: false

@@ -12,7 +12,8 @@ from dualspin.recording import write_recording
 from dualspin.validation import recording_inputs
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-traj, overlays = recording_inputs(read_table(snakemake.input.table))
+table = read_table(snakemake.input.table).iloc[:: snakemake.params.stride]
+traj, overlays = recording_inputs(table.reset_index(drop=True))
 props = {"integrator": snakemake.params.integrator, "pipeline": {"code": snakemake.params.code}}
 write_recording(
     snakemake.output.rrd, load_case(snakemake.params.case), traj, overlays, properties=props
