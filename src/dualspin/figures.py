@@ -74,6 +74,7 @@ RESONANCES = (  # gamma level, key, label, line style: KBM denominators gamma^2 
 WINDOWS = {"fixed": r"fixed window in $\tau$", "inverse_eps": r"window $\propto 1/\epsilon$"}
 PAPER_POINT = {"k1": 0.0, "k2": -0.25}  # Eq 63, the paper's local minimum of Fig 4
 CLIP_MEDIAN_MULTIPLE = 10.0  # fig3 default: the surface is cut at 10 x the median rms
+CONTOUR_CLIP_MULTIPLE = 100.0  # Fig 3 contour panel saturates at 100 x the surface cut
 LOG_RANGE = 50.0  # use a log scale when max / min of a positive quantity exceeds this
 SURFACE_MAX_LINES = 64  # fig3 surface: at most this many mesh lines per direction
 SURFACE_COLOR = "#9DC3E6"
@@ -229,7 +230,8 @@ def _map_axes(ax) -> None:
 def _paper_marker(ax) -> Line2D:
     """The Eq 63 point (k1, k2) = (0, -0.25) as a white star; returns its legend handle."""
     return ax.plot(PAPER_POINT["k1"], PAPER_POINT["k2"], marker="*", ms=7, mfc="white",
-                   mec="black", mew=0.6, ls="none", zorder=6, label="Eq 63")[0]
+                   mec="black", mew=0.6, ls="none", zorder=6,
+                   label=r"paper: $(k_1, k_2) = (0, -0.25)$")[0]
 
 
 def _level_crossings(x: np.ndarray, y: np.ndarray, level: float) -> list[float]:
@@ -277,7 +279,9 @@ def fig3(map_df: pd.DataFrame, shape_model: str, variant: str, out_pdf, out_png,
         raise ParameterError("clip", f"must be > 0, got {clip}")
     else:
         clip, clip_rule = float(clip), "given"
-    levels = _log_levels(zmin, zmax)
+    # the contour panel saturates at CONTOUR_CLIP_MULTIPLE x the surface cut: the resonance
+    # ridge rises by many decades and would otherwise flatten the off-resonance structure
+    levels = _log_levels(zmin, min(zmax, CONTOUR_CLIP_MULTIPLE * clip))
 
     fig = Figure(figsize=(DOUBLE_COLUMN, 3.2))
     ax3 = fig.add_subplot(1, 2, 1, projection="3d", computed_zorder=False)
@@ -305,8 +309,8 @@ def fig3(map_df: pd.DataFrame, shape_model: str, variant: str, out_pdf, out_png,
     ax3.legend(loc="upper right", fontsize=6.5)
     ax3.set_title(f"(a) cut at {clip:.3g} ({clip_rule})", loc="left")
 
-    cf = ax2.contourf(K1, K2, Z, levels=levels, norm=LogNorm(levels[0], levels[-1]),
-                      cmap="viridis", zorder=1)
+    cf = ax2.contourf(K1, K2, np.minimum(Z, levels[-1]), levels=levels,
+                      norm=LogNorm(levels[0], levels[-1]), cmap="viridis", zorder=1)
     handles = [_flagged_handle()] if _shade_flagged(ax2, K1, K2, flagged) else []
     handles += _resonance_curves(ax2, K1, K2, g["gamma"])
     handles.append(ax2.axvline(K1[i0, 0], color=CUT_COLOR, lw=1.0, zorder=4,
@@ -457,7 +461,8 @@ def fig_validity(num_df: pd.DataFrame, map_df: pd.DataFrame, shape_model: str, o
     allv = np.concatenate([a[np.isfinite(a)] for a in logs.values()])
     if allv.size == 0:
         raise ParameterError("num_df", "no finite positive errors to plot")
-    vmin, vmax = np.floor(allv.min()), np.ceil(allv.max())
+    # errors above 10x the amplitude (at the resonance) saturate the colour scale
+    vmin, vmax = np.floor(allv.min()), min(np.ceil(allv.max()), 1.0)
     norm = Normalize(vmin, max(vmax, vmin + 1))
     log_trust = float(np.log10(trust))
     ik = np.unravel_index(np.argmin(np.hypot(K1 - PAPER_POINT["k1"], K2 - PAPER_POINT["k2"])),
