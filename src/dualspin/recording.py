@@ -107,15 +107,23 @@ TIP_HALF_MAX = 0.35
 AXIS_LENGTH, SPIN_AXIS_LENGTH, H_LENGTH = 1.2, 2.0, 2.6
 
 
+def _series_view(**kwargs) -> rrb.TimeSeriesView:
+    """A time-series view whose x axis shows the whole run (Rerun's default is a window
+    around the time cursor)."""
+    whole = rrb.TimeRange(start=rrb.TimeRangeBoundary.infinite(),
+                          end=rrb.TimeRangeBoundary.infinite())
+    return rrb.TimeSeriesView(axis_x=rrb.TimeAxis(view_range=whole), **kwargs)
+
+
 def default_blueprint(with_errors: bool = True, with_3d: bool = True,
                       with_pointing_error: bool = False):
     """The default layout: time series (solutions over errors) beside the 3-D view, then
     an invariants/pointing tab and a dimensional-state tab; time panel on ``tau``."""
     columns = []
     for path, _, label in VARIABLES:
-        views = [rrb.TimeSeriesView(origin=f"/{path}", name=label)]
+        views = [_series_view(origin=f"/{path}", name=label)]
         if with_errors:
-            views.append(rrb.TimeSeriesView(origin=f"/error/{path}", name=f"{label} − numerical"))
+            views.append(_series_view(origin=f"/error/{path}", name=f"{label} − numerical"))
         columns.append(rrb.Vertical(*views))
     series = rrb.Grid(*columns, grid_columns=2)
     if with_3d:
@@ -127,16 +135,16 @@ def default_blueprint(with_errors: bool = True, with_3d: bool = True,
     if with_pointing_error:
         pointing_views.append("+ /pointing/pointing_deg")
     checks = [
-        rrb.TimeSeriesView(origin="/invariants/relative_drift", name="invariant drift"),
-        rrb.TimeSeriesView(origin="/invariants", contents=["+ /invariants/H_norm"], name="|H|"),
-        rrb.TimeSeriesView(origin="/invariants", contents=["+ /invariants/energy"],
+        _series_view(origin="/invariants/relative_drift", name="invariant drift"),
+        _series_view(origin="/invariants", contents=["+ /invariants/H_norm"], name="|H|"),
+        _series_view(origin="/invariants", contents=["+ /invariants/energy"],
                            name="T + V"),
-        rrb.TimeSeriesView(origin="/pointing", contents=pointing_views, name="pointing [deg]"),
+        _series_view(origin="/pointing", contents=pointing_views, name="pointing [deg]"),
     ]
     if with_3d:
         checks.append(rrb.Spatial2DView(origin="/pointing/footprint",
                                         name="spin axis around H [deg]"))
-    state = [rrb.TimeSeriesView(origin=f"/state/{s}", name=s) for s in STATE]
+    state = [_series_view(origin=f"/state/{s}", name=s) for s in STATE]
     return rrb.Blueprint(
         rrb.Tabs(solutions, rrb.Grid(*checks, grid_columns=2, name="invariants & pointing"),
                  rrb.Grid(*state, grid_columns=3, name="state (SI)"),
