@@ -75,14 +75,9 @@ def eom_audit(case: Case, t_end: float) -> dict:
 
 
 def _ocr_fixes() -> list[dict]:
-    from dualspin import paper
+    from dualspin import paper, paper_kbm
 
-    fixes = list(paper.OCR_FIXES)
-    try:
-        from dualspin import paper_kbm
-    except ImportError:  # pragma: no cover - the KBM transcription ships with the package
-        return fixes
-    return fixes + list(paper_kbm.OCR_FIXES)
+    return list(paper.OCR_FIXES) + list(paper_kbm.OCR_FIXES)
 
 
 def kbm_audit() -> dict:

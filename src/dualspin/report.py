@@ -110,11 +110,8 @@ def _tip_claim(tip: dict) -> Claim:
 def _minimum_claims(minimum: dict, figures: dict) -> list[Claim]:
     """Fig 4's minimum: as the authors computed it (printed) and as the derived solution has it."""
     target = minimum["paper"]["k2"]
-    by = {}
-    for m in minimum["minima"]:
-        key = (m["shape"], m["variant"])
-        if key not in by or m["distance_to_paper"] < by[key]["distance_to_paper"]:
-            by[key] = m
+    keys = {(m["shape"], m["variant"]) for m in minimum["minima"]}
+    by = {key: _nearest(minimum, *key) for key in keys}
     src = "`sweep_cut` → results/sweep/minimum.json (config `sweep.cut_k2`, `figures`)"
 
     def cells(variant):

@@ -221,7 +221,7 @@ def numerical_map_chunk(
     """
     from dualspin import batch
     from dualspin.integrate import time_grid
-    from dualspin.scaling import omega_z_prime, to_barred
+    from dualspin.scaling import omega_z_prime
 
     k1 = axis(spec["k1"], "numerical_map.k1")
     k2 = axis(spec["k2"], "numerical_map.k2")
@@ -247,10 +247,10 @@ def numerical_map_chunk(
             threads=threads,
         )
         idx = np.flatnonzero(ok)
-        for j, c in enumerate(run):
-            wx_num[idx[j]] = to_barred(c, t, y[j])[1][0]
-            if st[j] != 0:
-                status[idx[j]] = f"integration failed (status {int(st[j])})"
+        # omega_z' does not depend on the tip: one Eq 14 scale serves every trajectory
+        wx_num[idx] = y[:, 0, :] / (omega_z_prime(case) * case.epsilon)
+        for j in np.flatnonzero(st):
+            status[idx[j]] = f"integration failed (status {int(st[j])})"
     bar = barred_arrays(
         case, np.where(ok, grid.Ix, 1.0), np.where(ok, grid.Iy, 1.0), np.where(ok, grid.Iz, 1.0)
     )
@@ -344,8 +344,14 @@ def nutation_map(case: Case, sweep: dict, model: str, tau_end: float, dtau: floa
     return gather(frames)
 
 
-def random_cases(base: Case, n: int, model: str = "box", mass: float = 20.0,
-                 density: float = 100.0, seed: int = 1993) -> list[Case]:
+def random_cases(
+    base: Case,
+    n: int,
+    model: str = "box",
+    mass: float = 20.0,
+    density: float = 100.0,
+    seed: int = 1993,
+) -> list[Case]:
     """``base`` with n random tip shapes (|k1|, |k2| < 0.9, Eq 61) and random initial rates.
 
     Draws that are not a valid spacecraft (a tip inertia not below A or C) are skipped.
@@ -353,8 +359,9 @@ def random_cases(base: Case, n: int, model: str = "box", mass: float = 20.0,
     rng = np.random.default_rng(seed)
     out = []
     while len(out) < n:
-        ix, iy, iz = (float(v) for v in tip_inertia(*rng.uniform(-0.9, 0.9, 2), mass, density,
-                                                    model))
+        ix, iy, iz = (
+            float(v) for v in tip_inertia(*rng.uniform(-0.9, 0.9, 2), mass, density, model)
+        )
         d = base.to_dict()
         d["tip"] = {"inertia": [ix, iy, iz]}
         d["initial"] = {

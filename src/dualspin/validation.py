@@ -18,7 +18,14 @@ from scipy.optimize import minimize
 
 from dualspin import kbm
 from dualspin.errors import ValidationFailed
-from dualspin.integrate import Integrator, invariant_drift, simulate, simulate_tau
+from dualspin.integrate import (
+    COLUMNS,
+    QUAT_COLUMNS,
+    Integrator,
+    invariant_drift,
+    simulate,
+    simulate_tau,
+)
 from dualspin.parameters import Case
 from dualspin.scaling import barred, barred_initial, case_from_barred
 
@@ -131,22 +138,8 @@ def comparison_table(
                 out[f"{v}_unperturbed"] = np.asarray(un[v])
     out["nutation_deg_numerical"] = num.nutation_deg.to_numpy()
     out["nutation_deg_rigid"] = np.full(tau.shape, np.degrees(rigid_nutation_angle(case)))
-    for col in (
-        "t",
-        "H_norm",
-        "energy",
-        "pointing_deg",
-        "omega_x",
-        "omega_y",
-        "omega_z",
-        "omega_s",
-        "alpha",
-        "alpha_dot",
-        "q_x",
-        "q_y",
-        "q_z",
-        "q_w",
-    ):
+    carried = (*COLUMNS, *QUAT_COLUMNS, "pointing_deg")
+    for col in (c for c in carried if c not in ("tau", *VARIABLES)):
         out[col] = num[col].to_numpy()
     return pd.DataFrame(out)
 
@@ -268,8 +261,9 @@ def epsilon_study(
         steps = int(round(t_long / dtau))
         num = simulate_tau(c, steps * dtau, dtau, integrator)
         tau = num.tau.to_numpy()
-        sols = {v: kbm.solve_case(c, v).evaluate(tau) for v in kbm.VARIANTS}
-        sols["unperturbed"] = kbm.solve_case(c, "derived").unperturbed(tau)
+        solved = {v: kbm.solve_case(c, v) for v in kbm.VARIANTS}
+        sols = {v: s.evaluate(tau) for v, s in solved.items()}
+        sols["unperturbed"] = solved["derived"].unperturbed(tau)
         for window, tmax in (("fixed", tau_window), ("inverse_eps", 1.0 / eps)):
             sel = tau <= tmax + 1e-9
             for s, ev in sols.items():
