@@ -8,9 +8,9 @@ Sections (each a top-level key of the JSON):
 - ``jit``: Numba compile time of the batch kernel (fresh cache directory, first call) and the
   time to load it from the on-disk cache, each in a fresh interpreter.
 - ``baseline``: one full-equation trajectory, tau in [0, 1000] (dtau 0.1) of the paper case,
-  ``scipy.integrate.solve_ivp(dualspin.eom.rhs, method="DOP853", rtol=1e-10, atol=1e-12)``,
-  i.e. :func:`dualspin.integrate.integrate_state`; plus a few random cases.
-- ``fast_path``: :func:`dualspin.batch.solve_batch` on the same paper case (one thread) and on
+  ``scipy.integrate.solve_ivp(dualspin.model.eom.rhs, method="DOP853", rtol=1e-10, atol=1e-12)``,
+  i.e. :func:`dualspin.model.integrate.integrate_state`; plus a few random cases.
+- ``fast_path``: :func:`dualspin.model.batch.solve_batch` on the same paper case (one thread) and on
   a batch of random cases (one thread, all threads), the ratio to the baseline, and the max
   difference from the baseline on the paper case and the random cases. An alternative
   (solve_ivp driving the Numba-compiled right-hand side) and a profile are recorded too.
@@ -48,14 +48,14 @@ import scipy
 import yaml
 from scipy.integrate import solve_ivp
 
-from dualspin import eom
-from dualspin.batch import params_from_cases, solve_batch, t_from_tau, y0_from_cases
-from dualspin.integrate import time_grid
+from dualspin.analysis.sweep import random_cases
 from dualspin.io import write_json
-from dualspin.parameters import Case, load_case
-from dualspin.scaling import omega_z_prime, to_barred
-from dualspin.shapes import realisable_k, tip_inertia
-from dualspin.sweep import random_cases
+from dualspin.model import eom
+from dualspin.model.batch import params_from_cases, solve_batch, t_from_tau, y0_from_cases
+from dualspin.model.integrate import time_grid
+from dualspin.model.parameters import Case, load_case
+from dualspin.model.scaling import omega_z_prime, to_barred
+from dualspin.model.shapes import realisable_k, tip_inertia
 
 ROOT = Path(__file__).resolve().parents[1]
 RTOL, ATOL = 1e-10, 1e-12
@@ -134,7 +134,7 @@ JIT_PROBE = """
 import time
 t0 = time.perf_counter()
 import numpy as np
-from dualspin.batch import solve_batch
+from dualspin.model.batch import solve_batch
 t1 = time.perf_counter()
 solve_batch(np.array([[600.0, 1000.0, 200.0, 523.0, 26.5, 21.2, 21.2, 0.0]]),
             np.array([[0.1, 0.0, 0.15, 50.0, 0.1, 0.0]]), np.array([0.0, 1.0]))
@@ -182,7 +182,7 @@ def trajectories(quick: bool, cfg: dict) -> tuple[dict, dict, dict]:
         rnd_cpu += ti["cpu_s"]
     baseline = {
         "what": "solve_ivp(eom.rhs, method='DOP853', rtol=1e-10, atol=1e-12), paper case, "
-                "tau in [0, 1000], 10001 samples (dualspin.integrate.integrate_state)",
+                "tau in [0, 1000], 10001 samples (dualspin.model.integrate.integrate_state)",
         "trajectories_per_s": 1.0 / base_t["best_s"], "timing": base_t, "nfev": nfev_ref,
         "s_per_rhs_call": base_t["best_s"] / nfev_ref,
         "random_cases": {"n": n_ref, "trajectories_per_s": n_ref / rnd_wall,
@@ -206,7 +206,7 @@ def trajectories(quick: bool, cfg: dict) -> tuple[dict, dict, dict]:
         nfev_equal.append(bool(resN.nfev[i] == nfev))
     per_traj_base = rnd_wall / n_ref
     fast = {
-        "what": "dualspin.batch.solve_batch: Numba DOP853 (scipy's tableau, error norm, step "
+        "what": "dualspin.model.batch.solve_batch: Numba DOP853 (scipy's tableau, error norm, step "
                 "control and dense output), prange over trajectories, same rtol/atol",
         "trajectories_per_s": n_batch / batchN_t["best_s"],
         "speedup_vs_baseline": per_traj_base / (batchN_t["best_s"] / n_batch),
@@ -272,7 +272,7 @@ def map_cases(base: Case, n: int, spec: dict, sweep: dict):
 def numerical_map(sizes, pipeline_sizes, cfg: dict, chunk: int = 1024) -> dict:
     """Full-equation map: integrate in chunks, reduce each trajectory to its wx_bar amplitude.
 
-    Also times the pipeline's own ``dualspin.sweep.numerical_map_chunk`` (one chunk holding
+    Also times the pipeline's own ``dualspin.analysis.sweep.numerical_map_chunk`` (one chunk holding
     the whole map: integration at the config's rtol/atol plus the KBM comparison).
     """
     base = load_case(ROOT / cfg["case"])
@@ -311,7 +311,7 @@ def numerical_map(sizes, pipeline_sizes, cfg: dict, chunk: int = 1024) -> dict:
     for n in pipeline_sizes:
         grid_spec = dict(spec, k1=dict(spec["k1"], n=n), k2=dict(spec["k2"], n=n))
         try:
-            from dualspin.sweep import numerical_map_chunk
+            from dualspin.analysis.sweep import numerical_map_chunk
             def chunk_of(g=grid_spec):
                 return numerical_map_chunk(base, sweep, g, rtol, atol, 1, 1)
 
@@ -348,8 +348,8 @@ def kbm_section(sizes, eval_n: int, variant: str | None) -> dict:
     """Closed-form map throughput; skipped while dualspin.kbm is not importable."""
     try:
         from dualspin import kbm
-        from dualspin.scaling import barred_initial
-        from dualspin.sweep import ShapeGrid, barred_arrays
+        from dualspin.analysis.sweep import ShapeGrid, barred_arrays
+        from dualspin.model.scaling import barred_initial
     except ImportError as exc:
         return {"skipped": True, "points_per_s": None,
                 "note": f"dualspin.kbm not importable ({exc}); re-run this script later"}

@@ -8,8 +8,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from dualspin import Case, DualspinError, ParameterError, eom, load_case, sweep
-from dualspin.batch import (
+from dualspin import Case, DualspinError, ParameterError, load_case
+from dualspin.analysis import sweep
+from dualspin.model import eom
+from dualspin.model.batch import (
     MAX_STEPS,
     NON_FINITE,
     STEP_TOO_SMALL,
@@ -20,7 +22,7 @@ from dualspin.batch import (
     t_from_tau,
     y0_from_cases,
 )
-from dualspin.scaling import to_barred
+from dualspin.model.scaling import to_barred
 
 PAPER = Path(__file__).parents[1] / "config" / "cases" / "paper_eq63.yaml"
 RTOL, ATOL = 1e-10, 1e-12

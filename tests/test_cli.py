@@ -57,7 +57,7 @@ def test_kbm_bad_variant_exits_2(capsys):
 
 
 def test_simulate_writes_recording(tmp_path):
-    from dualspin.recording import read_scalar_series
+    from dualspin.output.recording import read_scalar_series
 
     out, rrd = tmp_path / "traj.parquet", tmp_path / "traj.rrd"
     args = ["simulate", str(PAPER), "--t-end", "3", "--dt", "0.01", "--out", str(out)]

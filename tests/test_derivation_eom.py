@@ -1,5 +1,5 @@
-"""Ties dualspin.eom (hand-derived, numeric) to dualspin.derivation (sympy, from Eq 4 + Eq 6)
-and checks the verdicts on the printed Eqs 7-11, 15-21."""
+"""Ties dualspin.model.eom (hand-derived, numeric) to dualspin.audit.derivation (sympy, from
+Eq 4 + Eq 6) and checks the verdicts on the printed Eqs 7-11, 15-21."""
 
 from pathlib import Path
 
@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from dualspin import derivation as d
-from dualspin import eom
-from dualspin import paper as P
-from dualspin.parameters import load_case
+from dualspin.audit import derivation as d
+from dualspin.audit import paper as P
+from dualspin.model import eom
+from dualspin.model.parameters import load_case
 
 CASE = Path(__file__).resolve().parents[1] / "config" / "cases" / "paper_eq63.yaml"
 

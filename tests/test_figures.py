@@ -8,8 +8,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dualspin import figures
 from dualspin.errors import ParameterError
+from dualspin.output import figures
 
 K = np.linspace(-0.8, 0.8, 9)  # contains k1 = 0 exactly; k2 = -0.2 is nearest the paper's -0.25
 VARIANTS = ("printed", "derived", "improved")

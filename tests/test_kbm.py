@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from dualspin import derivation_kbm as dk
 from dualspin import kbm
-from dualspin import paper_kbm as pk
+from dualspin.audit import derivation_kbm as dk
+from dualspin.audit import paper_kbm as pk
 from dualspin.errors import ParameterError, SingularParameterError
-from dualspin.integrate import simulate_tau
-from dualspin.parameters import load_case
-from dualspin.scaling import barred, barred_initial, case_from_barred
+from dualspin.model.integrate import simulate_tau
+from dualspin.model.parameters import load_case
+from dualspin.model.scaling import barred, barred_initial, case_from_barred
 
 CASE = Path(__file__).resolve().parents[1] / "config" / "cases" / "paper_eq63.yaml"
 VARS = ("wx_bar", "wy_bar", "wz_bar", "alpha_bar")

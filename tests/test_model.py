@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 import yaml
 
-from dualspin import ParameterError, eom, load_case
+from dualspin import ParameterError, load_case
 from dualspin.cli import main
-from dualspin.integrate import Integrator, invariant_drift, simulate
-from dualspin.parameters import Case
-from dualspin.scaling import barred, barred_initial, case_from_barred, from_barred, to_barred
-from dualspin.shapes import SHAPE_MODELS, shape_k, tip_inertia
+from dualspin.model import eom
+from dualspin.model.integrate import Integrator, invariant_drift, simulate
+from dualspin.model.parameters import Case
+from dualspin.model.scaling import barred, barred_initial, case_from_barred, from_barred, to_barred
+from dualspin.model.shapes import SHAPE_MODELS, shape_k, tip_inertia
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = REPO / "config/cases/paper_eq63.yaml"

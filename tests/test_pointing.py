@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from dualspin import ParameterError, load_case
-from dualspin import pointing as pt
-from dualspin.integrate import Integrator, simulate
-from dualspin.scaling import barred_initial, to_barred
+from dualspin.analysis import pointing as pt
+from dualspin.model.integrate import Integrator, simulate
+from dualspin.model.scaling import barred_initial, to_barred
 
 CASES = Path(__file__).resolve().parents[1] / "config" / "cases"
 TIGHT = Integrator(rtol=1e-11, atol=1e-13)

@@ -9,10 +9,10 @@ import pytest
 from rerun.chunk import RrdReader
 
 from dualspin import DualspinError, ParameterError, load_case
-from dualspin import recording as rec
-from dualspin.integrate import simulate_tau
-from dualspin.pointing import add_pointing_columns, rigid_nutation_angle
-from dualspin.scaling import barred
+from dualspin.analysis.pointing import add_pointing_columns, rigid_nutation_angle
+from dualspin.model.integrate import simulate_tau
+from dualspin.model.scaling import barred
+from dualspin.output import recording as rec
 
 CASES = Path(__file__).resolve().parents[1] / "config" / "cases"
 BARRED = ["wx_bar", "wy_bar", "wz_bar", "alpha_bar"]

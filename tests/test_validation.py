@@ -8,9 +8,7 @@ import numpy as np
 import pytest
 
 from dualspin import load_case
-from dualspin.errors import ValidationFailed
-from dualspin.integrate import Integrator
-from dualspin.validation import (
+from dualspin.analysis.validation import (
     comparison_table,
     fit_metrics,
     integrator_convergence,
@@ -18,6 +16,8 @@ from dualspin.validation import (
     require,
     verdict,
 )
+from dualspin.errors import ValidationFailed
+from dualspin.model.integrate import Integrator
 
 PAPER = Path(__file__).resolve().parents[1] / "config/cases/paper_eq63.yaml"
 

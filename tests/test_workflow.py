@@ -133,14 +133,14 @@ def test_figures_and_recordings(run):
     for n in range(3, 9):
         for ext in ("pdf", "png"):
             assert (run / f"paper_figures/fig{n}.{ext}").stat().st_size > 5000
-    from dualspin.recording import read_scalar_series
+    from dualspin.output.recording import read_scalar_series
 
     pc = pd.read_parquet(run / "results/validation/comparison_paper_eq63_long.parquet")
     tau, wx = read_scalar_series(run / "results/rerun/paper_eq63.rrd", "/omega_bar/x/numerical")
     assert len(wx) == len(pc)
     assert np.allclose(wx, pc.wx_bar_numerical, rtol=0, atol=1e-12)
     # the optional per-point recording of the numerical map (config/test.yaml lists one point)
-    from dualspin.recording import read_properties
+    from dualspin.output.recording import read_properties
 
     point = run / "results/rerun/map/box_k1_0_k2_-0.25.rrd"
     props = read_properties(point)
@@ -172,7 +172,7 @@ def test_library_edit_reruns_dependents(run):
     def edit(src):
         return src + "\n# edited\n"
 
-    with _edited(run / "src/dualspin/kbm.py", edit):
+    with _edited(run / "src/dualspin/kbm/closed_form.py", edit):
         out = smk(run, "-n", "--quiet", "rules").stdout
     assert "sweep_chunk" in out and "report" in out
     assert "Nothing to be done" in smk(run, "-n").stdout
@@ -184,7 +184,7 @@ def test_figure_edit_reruns_only_that_figure(run):
         body = src.index(":\n", src.index(")", head)) + 2
         return src[:body] + "    # restyled\n" + src[body:]
 
-    with _edited(run / "src/dualspin/figures.py", edit):
+    with _edited(run / "src/dualspin/output/figures.py", edit):
         jobs = smk(run, "-n", "--quiet", "rules").stdout
     assert "fig4" in jobs and "fig3" not in jobs and "fig5_8" not in jobs
     assert "sweep_chunk" not in jobs and "numerical_map_chunk" not in jobs

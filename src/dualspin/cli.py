@@ -65,10 +65,10 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _simulate(args) -> None:
-    from dualspin.integrate import Integrator, simulate
+    from dualspin.analysis.pointing import add_pointing_columns
     from dualspin.io import check_table_suffix, write_table
-    from dualspin.parameters import load_case
-    from dualspin.pointing import add_pointing_columns
+    from dualspin.model.integrate import Integrator, simulate
+    from dualspin.model.parameters import load_case
 
     out = check_table_suffix(args.out)
     if args.rrd is not None and not args.rrd.endswith(".rrd"):
@@ -81,14 +81,14 @@ def _simulate(args) -> None:
     df = add_pointing_columns(df, case, boresight=tuple(args.boresight))
     write_table(df, out)
     if args.rrd:
-        from dualspin.recording import write_recording
+        from dualspin.output.recording import write_recording
 
         write_recording(args.rrd, case, df, properties={"integrator": vars(integ)})
 
 
 def _check(args) -> None:
-    from dualspin.parameters import load_case
-    from dualspin.scaling import barred, barred_initial
+    from dualspin.model.parameters import load_case
+    from dualspin.model.scaling import barred, barred_initial
 
     case = load_case(args.case)
     bar = barred(case)
@@ -112,9 +112,9 @@ def _check(args) -> None:
 
 def _kbm(args) -> None:
     from dualspin import kbm
-    from dualspin.integrate import time_grid
     from dualspin.io import check_table_suffix, write_table
-    from dualspin.parameters import load_case
+    from dualspin.model.integrate import time_grid
+    from dualspin.model.parameters import load_case
 
     if args.variant not in kbm.VARIANTS:
         raise ParameterError("--variant", f"must be one of {kbm.VARIANTS}, got {args.variant!r}")
@@ -134,7 +134,7 @@ def _kbm(args) -> None:
 
 
 def _view(args) -> None:
-    from dualspin.recording import view
+    from dualspin.output.recording import view
 
     view(args.rrd)
 

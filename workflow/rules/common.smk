@@ -52,7 +52,7 @@ def _source_digest(root="src/dualspin", exclude=("figures.py",)):
 
 PKG_DIGEST = _source_digest()
 PY = sys.executable
-STYLE = workflow.source_path("../../src/dualspin/styles/paper.mplstyle")
+STYLE = workflow.source_path("../../src/dualspin/output/styles/paper.mplstyle")
 CASE_NAME = Path(config["case"]).stem
 VALIDATION_CASES = {Path(p).stem: p for p in config["validation_cases"]}
 RECORDING_STRIDE = round(config["recording"]["dtau"] / config["paper_case"]["dtau"])
@@ -64,7 +64,7 @@ scattergather:
     numerical=8,
 
 
-def figure_digest(*names, module="src/dualspin/figures.py"):
+def figure_digest(*names, module="src/dualspin/output/figures.py"):
     """Hash of the named functions of the figures module plus its shared (non-figure) code.
 
     In a figure rule's params, so editing one figure function re-runs only that figure.

@@ -6,10 +6,10 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
-from dualspin.integrate import Integrator
+from dualspin.analysis.validation import comparison_table
 from dualspin.io import write_table
-from dualspin.parameters import load_case
-from dualspin.validation import comparison_table
+from dualspin.model.integrate import Integrator
+from dualspin.model.parameters import load_case
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 p = snakemake.params

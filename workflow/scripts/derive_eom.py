@@ -6,9 +6,9 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
-from dualspin.errata import eom_audit
+from dualspin.audit.errata import eom_audit
 from dualspin.io import write_json
-from dualspin.parameters import load_case
+from dualspin.model.parameters import load_case
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 audit = eom_audit(load_case(snakemake.params.case), snakemake.params.t_end)

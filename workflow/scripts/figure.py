@@ -1,4 +1,4 @@
-"""Draw one figure: the rule name picks the dualspin.figures function and its tables."""
+"""Draw one figure: the rule name picks the dualspin.output.figures function and its tables."""
 
 import json
 import logging
@@ -7,8 +7,8 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
-from dualspin import figures
 from dualspin.io import read_table, write_json
+from dualspin.output import figures
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 inp, out, fig = snakemake.input, snakemake.output, snakemake.params.figures

@@ -6,9 +6,9 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
+from dualspin.analysis.validation import fit_metrics, frequency_table
 from dualspin.io import read_table, write_table
-from dualspin.parameters import load_case
-from dualspin.validation import fit_metrics, frequency_table
+from dualspin.model.parameters import load_case
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 long = read_table(snakemake.input.long)

@@ -6,10 +6,10 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
+from dualspin.analysis.validation import recording_inputs
 from dualspin.io import read_table
-from dualspin.parameters import load_case
-from dualspin.recording import write_recording
-from dualspin.validation import recording_inputs
+from dualspin.model.parameters import load_case
+from dualspin.output.recording import write_recording
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 table = read_table(snakemake.input.table).iloc[:: snakemake.params.stride]

@@ -6,10 +6,10 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
-from dualspin.integrate import Integrator
-from dualspin.parameters import load_case
-from dualspin.recording import write_recording
-from dualspin.validation import comparison_table, map_point_case, recording_inputs
+from dualspin.analysis.validation import comparison_table, map_point_case, recording_inputs
+from dualspin.model.integrate import Integrator
+from dualspin.model.parameters import load_case
+from dualspin.output.recording import write_recording
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 p, w = snakemake.params, snakemake.wildcards

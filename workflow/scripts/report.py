@@ -8,7 +8,7 @@ if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
 from dualspin.io import write_text
-from dualspin.report import build_report, render_html
+from dualspin.output.report import build_report, render_html
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 paths = dict(snakemake.input.items())

@@ -6,9 +6,9 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
+from dualspin.analysis.sweep import cut, minima_table
 from dualspin.io import write_json, write_table
-from dualspin.parameters import load_case
-from dualspin.sweep import cut, minima_table
+from dualspin.model.parameters import load_case
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 case = load_case(snakemake.params.case)

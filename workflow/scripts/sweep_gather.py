@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
+from dualspin.analysis.sweep import gather
 from dualspin.io import read_table, write_table
-from dualspin.sweep import gather
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 table = gather([read_table(p) for p in snakemake.input.chunks])

@@ -7,7 +7,7 @@ if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
 from dualspin.io import write_json
-from dualspin.shapes import eq63_check
+from dualspin.model.shapes import eq63_check
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 write_json(eq63_check(snakemake.params.mass, snakemake.params.density), snakemake.output.json)

@@ -8,9 +8,9 @@ if TYPE_CHECKING:
 
 import pandas as pd
 
+from dualspin.analysis.validation import integrator_convergence, require, verdict
 from dualspin.io import write_json, write_table
-from dualspin.parameters import load_case
-from dualspin.validation import integrator_convergence, require, verdict
+from dualspin.model.parameters import load_case
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 v = snakemake.params.validation

@@ -1,7 +1,7 @@
 """First-order KBM solution of the nondimensional Eqs 15, 16, 19, 21 re-derived (Eqs 22-60).
 
-The equations are the printed ones (:func:`dualspin.paper.printed_nondim`, which
-:func:`dualspin.derivation.nondim_checks` confirms against the Lagrangian at O(eps) and
+The equations are the printed ones (:func:`dualspin.audit.paper.printed_nondim`, which
+:func:`dualspin.audit.derivation.nondim_checks` confirms against the Lagrangian at O(eps) and
 degree 2 in alpha). The ansatz is Eqs 27-34: the unperturbed amplitudes ``a, b, e`` and the
 phases ``xi, psi`` with d xi/d tau = 1 + eps xi1, d psi/d tau = gamma + eps psi1,
 da/dtau = eps A1, db/dtau = eps B1, de/dtau = eps E1, and short-term variations
@@ -34,9 +34,9 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from dualspin import paper as P
-from dualspin import paper_kbm as PK
-from dualspin.paper_kbm import a, b, beta_a, beta_x, e
+from dualspin.audit import paper as P
+from dualspin.audit import paper_kbm as PK
+from dualspin.audit.paper_kbm import a, b, beta_a, beta_x, e
 
 I = sp.I
 g, Ix, Iy, Iz, C, eps = P.gamma, P.I_x_bar, P.I_y_bar, P.I_z_bar, P.C_bar, P.epsilon
@@ -378,12 +378,12 @@ _LX, _LY, _LA = sp.symbols("lin_x lin_y lin_alpha")  # barred perturbations
 @lru_cache(maxsize=1)
 def linearised_system() -> sp.Matrix:
     """3x3 matrix M(s) of the full equations linearised about the rigid spin, barred, exact
-    in eps: rows x, y, alpha equations (Lagrange equations of :mod:`dualspin.derivation`),
+    in eps: rows x, y, alpha equations (Lagrange equations of :mod:`dualspin.audit.derivation`),
     columns (x, y, alpha) with x = omega_x_bar, y = omega_y_bar, alpha_bar ~ exp(s tau),
     about omega_x = omega_y = alpha = 0, omega_z_bar = b, I_r (omega_s + omega_z) = A
     omega_z'. Each row is divided by its Eq 14 scale (A eps omega_z'^2; alpha: times Iy_bar).
     """
-    from dualspin import derivation as Dv
+    from dualspin.audit import derivation as Dv
 
     eqs = {k: sp.expand(Dv.to_symbols(v)) for k, v in Dv.derived_eom().items()}
     wx, wy, wz, ws = Dv.RATES
@@ -552,7 +552,7 @@ def residual_scaling(bar, init, epsilons=(0.02, 0.01, 0.005)) -> dict[str, list[
 def initial_mismatch(case) -> dict[str, dict[str, float]]:
     """(solution at tau = 0 - barred initial state) / eps per variant and variable."""
     from dualspin import kbm
-    from dualspin.scaling import barred_initial
+    from dualspin.model.scaling import barred_initial
 
     ini = barred_initial(case)
     ref = {"wx_bar": ini.wx, "wy_bar": ini.wy, "wz_bar": ini.wz, "alpha_bar": ini.alpha,
@@ -567,15 +567,15 @@ def initial_mismatch(case) -> dict[str, dict[str, float]]:
 def phase_errors(case, tau_end: float = 2000.0, dtau: float = 0.5,
                  window: float = 100.0) -> dict[str, dict[str, float]]:
     """Phase errors [rad] of the xi and psi motions of each variant against the full
-    equations (:func:`dualspin.integrate.simulate_tau`), averaged over the last ``window``.
+    equations (:func:`dualspin.model.integrate.simulate_tau`), averaged over the last ``window``.
 
     xi: the phase of (wx + i wy)_numerical * conj(wx + i wy)_variant (dominated by the
     a e^{i xi} term); psi: the same with alpha - i alpha'/gamma ~ e e^{i psi}. Both are
     unwrapped along tau; also the max |wx_bar error| over the window.
     """
     from dualspin import kbm
-    from dualspin.integrate import simulate_tau
-    from dualspin.scaling import omega_z_prime
+    from dualspin.model.integrate import simulate_tau
+    from dualspin.model.scaling import omega_z_prime
 
     num = simulate_tau(case, tau_end, dtau)
     tau = num.tau.to_numpy()
@@ -846,8 +846,8 @@ def audit(case, tau_window: float = 100.0, tau_long: float = 2000.0) -> dict:
     errors at tau_long (:func:`phase_errors`).
     """
     from dualspin import kbm
-    from dualspin.integrate import simulate_tau
-    from dualspin.scaling import barred, barred_initial
+    from dualspin.model.integrate import simulate_tau
+    from dualspin.model.scaling import barred, barred_initial
 
     num = simulate_tau(case, tau_window, 0.05)
     tau = num.tau.to_numpy()

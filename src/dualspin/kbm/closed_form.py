@@ -4,10 +4,10 @@ Three variants (:data:`VARIANTS`):
 
 ``printed``
     The paper's formulas as printed (Eqs 36-37, 42-60; Eq 58 in the OCR-fixed reading of
-    :data:`dualspin.paper_kbm.OCR_FIXES`), i.e. what the authors would have computed.
+    :data:`dualspin.audit.paper_kbm.OCR_FIXES`), i.e. what the authors would have computed.
     Eq 37 is evaluated as gamma^3 Iy / (2 (gamma^2 - 1)) = f_y / (2 e) (no 0/0 at e = 0).
 ``derived``
-    The consistent first-order solution of :mod:`dualspin.derivation_kbm`: Eqs 55-56 with
+    The consistent first-order solution of :mod:`dualspin.audit.derivation_kbm`: Eqs 55-56 with
     the opposite sign, Eq 50 with the factor gamma^2 on its (1 - C) term, tilde-A0 and
     tilde-A1 driving Omega_x2 += (f_x/e) A0, Omega_y2 += (f_y/e) A0 and two terms missing
     from Eqs 38-39, ``Omega_x6 sin(psi)`` in Omega_x and ``Omega_y6 cos(psi)`` in Omega_y
@@ -50,8 +50,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dualspin.errors import ParameterError, SingularParameterError
-from dualspin.parameters import Case
-from dualspin.scaling import Barred, BarredInitial, barred, barred_initial
+from dualspin.model.parameters import Case
+from dualspin.model.scaling import Barred, BarredInitial, barred, barred_initial
 
 VARIANTS = ("printed", "derived", "improved")
 PARAMETER_KEYS = ("Ix", "Iy", "Iz", "C", "gamma", "epsilon")
@@ -302,8 +302,8 @@ class KBMSolution:
 def solve(bar, init, variant: str = "derived") -> KBMSolution:
     """Constants and coefficients of a KBM variant, broadcast over parameters and states.
 
-    ``bar``: a :class:`~dualspin.scaling.Barred` or a mapping with (array) values for
-    Ix, Iy, Iz, C, gamma, epsilon; ``init``: a :class:`~dualspin.scaling.BarredInitial` or
+    ``bar``: a :class:`~dualspin.model.scaling.Barred` or a mapping with (array) values for
+    Ix, Iy, Iz, C, gamma, epsilon; ``init``: a :class:`~dualspin.model.scaling.BarredInitial` or
     a mapping wx, wy, wz, alpha, alpha_p (barred initial state, alpha_p = d alpha/d tau).
     Singular points are masked (NaN values, ``reason`` set), never raised.
     """

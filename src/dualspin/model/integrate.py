@@ -8,10 +8,10 @@ import numpy as np
 import pandas as pd
 from scipy.integrate import solve_ivp
 
-from dualspin import eom
 from dualspin.errors import DualspinError, ParameterError
-from dualspin.parameters import Case
-from dualspin.scaling import omega_z_prime, to_barred
+from dualspin.model import eom
+from dualspin.model.parameters import Case
+from dualspin.model.scaling import omega_z_prime, to_barred
 
 METHODS = ("DOP853", "RK45", "Radau", "LSODA", "BDF")
 COLUMNS = (
@@ -67,7 +67,7 @@ def time_grid(t_end: float, dt: float, key: str = "t_end") -> np.ndarray:
 def integrate_state(
     case: Case, t_eval, integrator: Integrator = Integrator(), attitude: bool = False
 ) -> np.ndarray:
-    """States at the times ``t_eval`` (6 or 10 rows, see :mod:`dualspin.eom`)."""
+    """States at the times ``t_eval`` (6 or 10 rows, see :mod:`dualspin.model.eom`)."""
     t_eval = np.asarray(t_eval, dtype=float)
     y0 = eom.initial_state(case)
     if attitude:

@@ -39,7 +39,7 @@ from matplotlib.ticker import LogFormatterSciNotation, LogLocator, MaxNLocator, 
 from dualspin.errors import ParameterError
 from dualspin.io import atomic_path
 
-STYLE = importlib.resources.files("dualspin") / "styles" / "paper.mplstyle"
+STYLE = importlib.resources.files("dualspin.output") / "styles" / "paper.mplstyle"
 METADATA = {
     "png": {"Software": None},
     "pdf": {"CreationDate": None, "Producer": None},

@@ -4,11 +4,11 @@ Every equation is transcribed AS PRINTED in Stabb & Schlack (1993), as a left-ha
 with ``= 0`` implied (Eq 10 is stored as ``I_r (omega_s' + omega_z') - T~``). Only OCR and
 typesetting slips that are unambiguous are corrected; each correction is listed in
 :data:`OCR_FIXES`. Wrong signs or wrong variables that could be the authors' misprints are
-kept as printed; :mod:`dualspin.derivation` checks them against the Lagrangian.
+kept as printed; :mod:`dualspin.audit.derivation` checks them against the Lagrangian.
 
 Dimensional quantities are functions of the time ``t``; the barred (nondimensional) ones
 are functions of ``tau`` (primes of the paper are d/dtau). The printed KBM formulas
-(Eqs 22-60) live in :mod:`dualspin.paper_kbm`.
+(Eqs 22-60) live in :mod:`dualspin.audit.paper_kbm`.
 """
 
 from __future__ import annotations

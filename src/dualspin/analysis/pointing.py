@@ -1,7 +1,7 @@
 """Pointing accuracy (issue 9): nutation of the platform spin axis about the angular momentum.
 
 The system is torque free, so the angular momentum H is fixed in inertial space; pointing
-is measured against it. In platform axes (:func:`dualspin.eom.angular_momentum`)
+is measured against it. In platform axes (:func:`dualspin.model.eom.angular_momentum`)
 
     H = J(alpha) omega + I_r (omega_s + omega_z) k + Iy alpha_dot j.
 
@@ -33,11 +33,11 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from dualspin import eom
 from dualspin.errors import ParameterError
-from dualspin.integrate import QUAT_COLUMNS
-from dualspin.parameters import Case
-from dualspin.scaling import from_barred
+from dualspin.model import eom
+from dualspin.model.integrate import QUAT_COLUMNS
+from dualspin.model.parameters import Case
+from dualspin.model.scaling import from_barred
 
 STATE_COLUMNS = ("omega_x", "omega_y", "omega_z", "omega_s", "alpha", "alpha_dot")
 DEFAULT_BORESIGHT = (1.0, 0.0, 0.0)  # a payload looking along platform x, normal to the spin axis
@@ -145,7 +145,7 @@ def nutation_from_barred(case: Case, wx_bar, wy_bar, wz_bar, alpha_bar,
                          alpha_bar_prime) -> np.ndarray:
     """Nutation angle [rad] of a barred (e.g. KBM, Eqs 27-30) solution.
 
-    The barred rates are made dimensional with Eq 14 (:func:`dualspin.scaling.from_barred`);
+    The barred rates are made dimensional with Eq 14 (:func:`dualspin.model.scaling.from_barred`);
     the rotor enters through its constant inertial momentum I_r (omega_s + omega_z) =
     A omega_z' (Eq 20, free rotor). H also contains Iy alpha_dot j, which in barred form is
     of the same order as omega_bar_y, so ``alpha_bar_prime`` = d alpha_bar / d tau is

@@ -18,7 +18,7 @@ from scipy.optimize import minimize
 
 from dualspin import kbm
 from dualspin.errors import ValidationFailed
-from dualspin.integrate import (
+from dualspin.model.integrate import (
     COLUMNS,
     QUAT_COLUMNS,
     Integrator,
@@ -26,8 +26,8 @@ from dualspin.integrate import (
     simulate,
     simulate_tau,
 )
-from dualspin.parameters import Case
-from dualspin.scaling import barred, barred_initial, case_from_barred
+from dualspin.model.parameters import Case
+from dualspin.model.scaling import barred, barred_initial, case_from_barred
 
 log = logging.getLogger(__name__)
 
@@ -109,7 +109,11 @@ def comparison_table(
     case: Case, tau_end: float, dtau: float, integrator: Integrator, boresight=(1.0, 0.0, 0.0)
 ) -> pd.DataFrame:
     """Numerical, KBM (every variant) and unperturbed solutions on one tau grid."""
-    from dualspin.pointing import add_pointing_columns, nutation_from_barred, rigid_nutation_angle
+    from dualspin.analysis.pointing import (
+        add_pointing_columns,
+        nutation_from_barred,
+        rigid_nutation_angle,
+    )
 
     num = simulate_tau(case, tau_end, dtau, integrator, attitude=True)
     num = add_pointing_columns(num, case, boresight=boresight)
@@ -307,7 +311,7 @@ def map_point_case(
     case: Case, k1: float, k2: float, mass: float, density: float, model: str
 ) -> Case:
     """The base case with the tip of shape (k1, k2) (Eq 61), as in the sweeps."""
-    from dualspin.shapes import tip_inertia
+    from dualspin.model.shapes import tip_inertia
 
     ix, iy, iz = (float(v) for v in tip_inertia(k1, k2, mass, density, model))
     return replace(case.with_tip(ix, iy, iz), name=f"{case.name}_{model}_k1_{k1:g}_k2_{k2:g}")

@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from dualspin.errors import ParameterError
-from dualspin.parameters import Case
+from dualspin.model.parameters import Case
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ same tau grid, named e.g. kbm_derived, kbm_printed, kbm_improved, unperturbed):
 * ``/state/{omega_x,omega_y,omega_z,omega_s,alpha,alpha_dot}``: SI states;
 * ``/invariants/{H_norm,energy}`` and ``/invariants/relative_drift/{H_norm,energy}``
   ((v - v0) / |v0|);
-* ``/pointing/nutation_deg`` (always; from the rates, :mod:`dualspin.pointing`),
+* ``/pointing/nutation_deg`` (always; from the rates, :mod:`dualspin.analysis.pointing`),
   ``/pointing/pointing_deg`` (if the table has it), ``/pointing/footprint``: the platform
   z axis around H in an azimuthal-equidistant map, degrees (3-D recordings only);
 * ``/world/...``: the 3-D spacecraft (platform, spinning rotor, beam along +y, tip
@@ -53,11 +53,12 @@ from rerun.chunk import RrdReader
 from scipy.integrate import cumulative_trapezoid
 
 import dualspin
-from dualspin import eom, pointing
+from dualspin.analysis import pointing
 from dualspin.errors import DualspinError, ParameterError
-from dualspin.integrate import QUAT_COLUMNS
-from dualspin.parameters import Case
-from dualspin.scaling import barred, barred_initial
+from dualspin.model import eom
+from dualspin.model.integrate import QUAT_COLUMNS
+from dualspin.model.parameters import Case
+from dualspin.model.scaling import barred, barred_initial
 
 OPEN_INSTRUCTIONS = """\
 The `.rrd` recordings are written with rerun-sdk 0.41.0 and open in the Rerun Viewer 0.41
@@ -74,7 +75,7 @@ It serves the page on port 9090 (`--web-viewer-port`) and the data over gRPC on 
 (`--port`); from another machine forward both, `ssh -L 9090:127.0.0.1:9090 -L
 9876:127.0.0.1:9876 host`, then browse to the printed http://127.0.0.1:9090 URL. Or copy
 the file to a machine with `pip install rerun-sdk==0.41.0` and run `rerun FILE.rrd`.
-From Python, `dualspin.recording.view("FILE.rrd")` starts the native viewer, or explains
+From Python, `dualspin.output.recording.view("FILE.rrd")` starts the native viewer, or explains
 the above when there is no display. `rerun rrd verify FILE.rrd` and `rerun rrd stats
 FILE.rrd` check a file without any viewer. In the viewer the `tau` timeline is labelled
 in seconds: 1 s on it is one unit of the nondimensional time tau; `t` is physical time.
@@ -405,7 +406,7 @@ def write_recording(path, case: Case, traj: pd.DataFrame, overlays=None, errors=
                     application_id: str = "dualspin") -> Path:
     """Write one ``.rrd`` for a case (entities and timelines: see the module docstring).
 
-    ``traj``: table of ``dualspin.integrate.simulate(..., attitude=True)`` (the quaternion
+    ``traj``: table of ``dualspin.model.integrate.simulate(..., attitude=True)`` (the quaternion
     columns are needed only for ``with_3d``; ``nutation_deg``/``pointing_deg`` are logged
     if present, the nutation is computed otherwise). ``overlays``: solution name ->
     DataFrame with columns tau, wx_bar, wy_bar, wz_bar, alpha_bar on the trajectory's tau

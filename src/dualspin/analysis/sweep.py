@@ -15,9 +15,9 @@ import pandas as pd
 
 from dualspin import kbm
 from dualspin.errors import ParameterError
-from dualspin.parameters import Case
-from dualspin.scaling import barred, barred_initial
-from dualspin.shapes import realisable_k, tip_inertia
+from dualspin.model.parameters import Case
+from dualspin.model.scaling import barred, barred_initial
+from dualspin.model.shapes import realisable_k, tip_inertia
 
 log = logging.getLogger(__name__)
 
@@ -177,7 +177,7 @@ def local_minima(k2: np.ndarray, rms: np.ndarray) -> list[dict]:
 
 def minima_table(case: Case, cut_df: pd.DataFrame, sweep: dict) -> dict:
     """``minimum.json``: every local minimum of rms_wx along k1 = 0, per model and variant."""
-    from dualspin.shapes import EQ63_ANCHOR
+    from dualspin.model.shapes import EQ63_ANCHOR
 
     res = {
         "paper": {"k2": EQ63_ANCHOR["k2"], "inertia": list(EQ63_ANCHOR["inertia"])},
@@ -219,9 +219,9 @@ def numerical_map_chunk(
     Error measure: max over tau in [0, tau_end] of |wx_bar(solution) - wx_bar(numerical)|
     divided by max |wx_bar(numerical)|.
     """
-    from dualspin import batch
-    from dualspin.integrate import time_grid
-    from dualspin.scaling import omega_z_prime
+    from dualspin.model import batch
+    from dualspin.model.integrate import time_grid
+    from dualspin.model.scaling import omega_z_prime
 
     k1 = axis(spec["k1"], "numerical_map.k1")
     k2 = axis(spec["k2"], "numerical_map.k2")
@@ -288,10 +288,10 @@ def nutation_map(case: Case, sweep: dict, model: str, tau_end: float, dtau: floa
     H in platform axes follows from the barred rates and alpha, alpha' (Eq 14 back to SI, the
     rotor's inertial momentum constant by Eq 20), so no integration is needed.
     """
-    from dualspin import eom
-    from dualspin.integrate import time_grid
-    from dualspin.pointing import nutation_angle
-    from dualspin.scaling import omega_z_prime
+    from dualspin.analysis.pointing import nutation_angle
+    from dualspin.model import eom
+    from dualspin.model.integrate import time_grid
+    from dualspin.model.scaling import omega_z_prime
 
     k1 = axis(sweep["k1"], "sweep.k1")
     k2 = axis(sweep["k2"], "sweep.k2")

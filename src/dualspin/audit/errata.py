@@ -1,7 +1,7 @@
 """The audit of the paper: derivation verdicts, their numerical effect, and the errata table.
 
 Ties the numerical code to the symbolic derivation: :func:`eom_audit` fails (raises
-:class:`~dualspin.errors.ValidationFailed`) when :mod:`dualspin.eom` disagrees with the
+:class:`~dualspin.errors.ValidationFailed`) when :mod:`dualspin.model.eom` disagrees with the
 lambdified Lagrangian derivation at random states, and :func:`kbm_audit` does the same for
 :mod:`dualspin.kbm` against the symbolic KBM coefficients.
 """
@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from dualspin import derivation, eom
+from dualspin.audit import derivation
 from dualspin.errors import ValidationFailed
-from dualspin.parameters import Case
+from dualspin.model import eom
+from dualspin.model.parameters import Case
 
 TIE_TOLERANCE = 1e-10  # relative; both sides are exact formulas evaluated in double precision
 STATUSES = ("confirmed", "differs", "incomplete", "not checkable")
@@ -60,7 +61,7 @@ def eom_audit(case: Case, t_end: float) -> dict:
     tie = eom_tie()
     if not tie <= TIE_TOLERANCE:
         raise ValidationFailed(
-            f"dualspin.eom disagrees with the symbolic derivation: max rel diff {tie:.3g}"
+            f"dualspin.model.eom disagrees with the symbolic derivation: max rel diff {tie:.3g}"
         )
     return {
         "checks": derivation.eom_checks() + derivation.nondim_checks(),
@@ -68,21 +69,21 @@ def eom_audit(case: Case, t_end: float) -> dict:
         "numeric_tie": {
             "max_rel_diff": tie,
             "tolerance": TIE_TOLERANCE,
-            "what": "dualspin.eom vs lambdified Lagrangian derivation",
+            "what": "dualspin.model.eom vs lambdified Lagrangian derivation",
         },
         "ocr_fixes": _ocr_fixes(),
     }
 
 
 def _ocr_fixes() -> list[dict]:
-    from dualspin import paper, paper_kbm
+    from dualspin.audit import paper, paper_kbm
 
     return list(paper.OCR_FIXES) + list(paper_kbm.OCR_FIXES)
 
 
 def kbm_audit() -> dict:
     """Verdicts on Eqs 22-60 and the numeric tie of dualspin.kbm to the symbolic solution."""
-    from dualspin import derivation_kbm
+    from dualspin.audit import derivation_kbm
 
     tie = derivation_kbm.numeric_tie()
     if not tie["max_rel_diff"] <= TIE_TOLERANCE:
@@ -120,9 +121,10 @@ def render_errata(checks: list[dict], eom: dict, kbm: dict) -> str:
     lines = [
         "# Errata: Stabb & Schlack (1993) re-derived",
         "",
-        "Every printed equation was transcribed (`dualspin.paper`, `dualspin.paper_kbm`) and",
-        "derived again with sympy from the Lagrangian (`dualspin.derivation`,",
-        "`dualspin.derivation_kbm`). Verdicts: "
+        "Every printed equation was transcribed (`dualspin.audit.paper`,",
+        "`dualspin.audit.paper_kbm`) and",
+        "derived again with sympy from the Lagrangian (`dualspin.audit.derivation`,",
+        "`dualspin.audit.derivation_kbm`). Verdicts: "
         + ", ".join(f"{n} {s}" for s, n in counts.items())
         + ".",
         "",
@@ -135,7 +137,7 @@ def render_errata(checks: list[dict], eom: dict, kbm: dict) -> str:
         "|---|---|---|",
         f"| printed Eqs 7-11 | {drift['printed']['H_norm']:.3g} | "
         f"{drift['printed']['energy']:.3g} |",
-        f"| derived (dualspin.eom) | {drift['derived']['H_norm']:.3g} | "
+        f"| derived (dualspin.model.eom) | {drift['derived']['H_norm']:.3g} | "
         f"{drift['derived']['energy']:.3g} |",
         "",
         "Largest difference of the barred states between the two trajectories: "

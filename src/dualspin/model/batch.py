@@ -6,7 +6,7 @@ initial-step rule, the same error norm (the 5th/3rd-order blend of ``DOP853._est
 the same step controller (safety 0.9, factors in [0.2, 10], exponent -1/8, no growth right
 after a rejection) and the same 7th-order dense output for the requested times. So "same
 accuracy as ``solve_ivp(..., method="DOP853")``" is literal: both take the same steps, up to
-round-off in the order of summation. The right-hand side is :func:`dualspin.eom.rhs_core`
+round-off in the order of summation. The right-hand side is :func:`dualspin.model.eom.rhs_core`
 compiled as is (Eqs 7-11 as derived). Trajectories run in parallel over the batch
 (``numba.prange``); compiled code is cached on disk (``cache=True``).
 
@@ -30,10 +30,10 @@ import numba
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
-from dualspin import eom
 from dualspin.errors import DualspinError, ParameterError
-from dualspin.parameters import Case
-from dualspin.scaling import omega_z_prime
+from dualspin.model import eom
+from dualspin.model.parameters import Case
+from dualspin.model.scaling import omega_z_prime
 
 N_PARAMS = 8  # A, C, I_r, K_y, Ix, Iy, Iz, T~ (the order of eom.Params)
 N_STATE = 6  # omega_x, omega_y, omega_z, omega_s, alpha, alpha_dot (a compile-time constant)
@@ -305,7 +305,7 @@ def solve_batch(params, y0, t_eval, rtol: float = 1e-10, atol: float = 1e-12,
     omega_s, alpha, alpha_dot); ``t_eval`` (m,) times [s] shared by all cases or (n, m) one
     row per case (:func:`t_from_tau`), strictly increasing, each row integrated from its
     first to its last time. ``rtol``, ``atol`` and the method are those of
-    :class:`dualspin.integrate.Integrator`'s default. ``max_steps`` bounds the steps
+    :class:`dualspin.model.integrate.Integrator`'s default. ``max_steps`` bounds the steps
     (accepted + rejected) per trajectory; ``threads`` caps Numba's thread count for this
     call (default: all). Returns a :class:`BatchResult` with ``y`` of shape (n, 6, m); a
     failed trajectory does not raise, it is flagged in ``status``.
@@ -368,7 +368,7 @@ def params_from_cases(cases: Sequence[Case]) -> np.ndarray:
 
 
 def y0_from_cases(cases: Sequence[Case]) -> np.ndarray:
-    """(n, 6) initial states of the cases (:func:`dualspin.eom.initial_state`)."""
+    """(n, 6) initial states of the cases (:func:`dualspin.model.eom.initial_state`)."""
     return np.array([eom.initial_state(c) for c in cases], dtype=float).reshape(-1, N_STATE)
 
 

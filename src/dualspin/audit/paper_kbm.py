@@ -3,10 +3,10 @@
 Everything is transcribed AS PRINTED in Stabb & Schlack (1993); only OCR and typesetting
 slips that are unambiguous are corrected, each listed in :data:`OCR_FIXES`. Suspected
 misprints of the authors (wrong signs, missing factors, missing terms) are kept as printed;
-:mod:`dualspin.derivation_kbm` re-derives the solution and gives the verdicts.
+:mod:`dualspin.audit.derivation_kbm` re-derives the solution and gives the verdicts.
 
 Symbols: the barred parameters and ``gamma``, ``epsilon``, ``tau`` are those of
-:mod:`dualspin.paper`; the constants of the solution are ``a, b, e, beta_x, beta_a``
+:mod:`dualspin.audit.paper`; the constants of the solution are ``a, b, e, beta_x, beta_a``
 (``beta_q`` of the OCR is ``beta_a``); ``xi, psi`` are the phases of Eqs 31-33. The
 coefficients of Eqs 38-41 are the symbols :data:`COEFFICIENT_SYMBOLS` (names
 ``Omega_x0 .. Omega_x5, Omega_y0 .. Omega_y5, Omega_z0 .. Omega_z3, A0, A1, A2`` where
@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from dualspin.paper import C_bar, I_x_bar, I_y_bar, I_z_bar, epsilon, gamma, tau
+from dualspin.audit.paper import C_bar, I_x_bar, I_y_bar, I_z_bar, epsilon, gamma, tau
 
 a, b, e = sp.symbols("a b e", real=True)
 beta_x, beta_a = sp.symbols("beta_x beta_a", real=True)

@@ -15,7 +15,7 @@ and Lagrange's equations for the quasi-coordinates omega, the rotor angle and al
 
 i.e. M(q) qdd = f(q, qd, T~) with qdd = (omega_x', omega_y', omega_z', omega_s', alpha'').
 The printed Eqs 8 and 9 differ from this in three terms (see ``results/derivation``).
-:mod:`dualspin.derivation` derives the same equations symbolically; the tests tie both.
+:mod:`dualspin.audit.derivation` derives the same equations symbolically; the tests tie both.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from dualspin.parameters import Case
+from dualspin.model.parameters import Case
 
 
 class Params(NamedTuple):

@@ -27,7 +27,7 @@ from pathlib import Path
 import yaml
 
 from dualspin.errors import ParameterError
-from dualspin.shapes import MODEL_NAMES, shape_k, tip_inertia, triangle_violations
+from dualspin.model.shapes import MODEL_NAMES, shape_k, tip_inertia, triangle_violations
 
 _TOP = {"name", "spacecraft", "tip", "initial", "epsilon", "rotor_torque"}
 _SPACECRAFT = ("A", "C", "I_r", "K_y", "L")

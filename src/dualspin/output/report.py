@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from dualspin.analysis.validation import VISUAL_FRACTION
 from dualspin.io import read_table
-from dualspin.validation import VISUAL_FRACTION
 
 REPRODUCED, DIFFERS, NOT_REPRODUCIBLE = "reproduced", "differs", "not reproducible"
 

@@ -1,5 +1,5 @@
 """Symbolic derivation of the equations of motion (Eqs 4, 6 -> 7-11) and of their scaling
-(Eq 14 -> 15-21), compared term by term with the printed equations of :mod:`dualspin.paper`.
+(Eq 14 -> 15-21), compared term by term with the printed equations of :mod:`dualspin.audit.paper`.
 
 Lagrange's equations for quasi-coordinates (torque-free platform, rotor angle cyclic with
 drive torque T~, tip rotation alpha an ordinary coordinate):
@@ -9,7 +9,7 @@ drive torque T~, tip rotation alpha an ordinary coordinate):
     d/dt (dL/d alpha') - dL/d alpha = 0, L = T - V       tip rotation     (Eq 11)
 
 Expressions come in two forms: *function form* (states are functions of t or tau, as in
-:mod:`dualspin.paper`) and *symbol form* (every state and derivative a plain symbol, e.g.
+:mod:`dualspin.audit.paper`) and *symbol form* (every state and derivative a plain symbol, e.g.
 ``omega_x_dot``, ``alpha_ddot``; barred: ``omega_x_bar_p``, ``alpha_bar_pp``), which is the
 form the comparisons, the scaling and lambdify work in.
 """
@@ -23,17 +23,17 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from dualspin import eom
-from dualspin import paper as P
+from dualspin.audit import paper as P
 from dualspin.errors import DualspinError
-from dualspin.integrate import (
+from dualspin.model import eom
+from dualspin.model.integrate import (
     Integrator,
     invariant_drift,
     simulate,
     time_grid,
     trajectory_table,
 )
-from dualspin.parameters import Case
+from dualspin.model.parameters import Case
 
 COORDINATES = ("omega_x", "omega_y", "omega_z", "rotor", "alpha")
 EQUATION_OF = {"7": "omega_x", "8": "omega_y", "9": "omega_z", "10": "rotor", "11": "alpha"}
@@ -561,8 +561,9 @@ def printed_eom_drift(case: Case, t_end: float = 120.0, dt: float = 0.05,
                       integrator: Integrator = PAPER_INTEGRATOR) -> dict:
     """Integrate the printed Eqs 7-11 and the derived equations; invariant drifts (2c).
 
-    Returns the max relative drift of |H| and T + V (:func:`dualspin.integrate.invariant_drift`)
-    for both, and the largest difference of the barred states between the two trajectories,
+    Returns the max relative drift of |H| and T + V
+    (:func:`dualspin.model.integrate.invariant_drift`) for both, and the largest difference of
+    the barred states between the two trajectories,
     on the grid t = 0, dt, ..., t_end.
     """
     t = time_grid(t_end, dt)

@@ -1,0 +1,25 @@
+"""The KBM closed-form solution of the nondimensional equations (Eqs 22-60)."""
+
+from dualspin.kbm.closed_form import (
+    COEFFICIENT_NAMES,
+    INITIAL_KEYS,
+    PARAMETER_KEYS,
+    REASONS,
+    VARIANTS,
+    KBMSolution,
+    linear_frequencies,
+    solve,
+    solve_case,
+)
+
+__all__ = [
+    "COEFFICIENT_NAMES",
+    "INITIAL_KEYS",
+    "PARAMETER_KEYS",
+    "REASONS",
+    "VARIANTS",
+    "KBMSolution",
+    "linear_frequencies",
+    "solve",
+    "solve_case",
+]
