@@ -56,7 +56,7 @@ def test_entity_paths(short):
                 "/invariants/relative_drift/energy", "/pointing/nutation_deg",
                 "/pointing/pointing_deg", "/world/spacecraft", "/world/spacecraft/rotor",
                 "/world/spacecraft/tip/twist", "/world/spin_axis_tip", "/pointing/footprint/now"}
-    expected |= {f"/state/{s}" for s in rec.STATE}
+    expected |= {f"/state/{s}" for s in rec.STATE_COLUMNS}
     for p in PATHS:
         expected |= {f"/{p}/numerical"} | {f"/{p}/{n}" for n in overlays}
         expected |= {f"/error/{p}/{n}" for n in overlays}
@@ -76,7 +76,7 @@ def test_values_and_row_counts(short):
             np.testing.assert_allclose(series(path, f"{p}/{name}")[1], df[c], atol=1e-12, rtol=0)
             np.testing.assert_allclose(series(path, f"error/{p}/{name}")[1], df[c] - traj[c],
                                        atol=1e-12, rtol=0)
-    for s in rec.STATE:
+    for s in rec.STATE_COLUMNS:
         times, v = series(path, f"state/{s}", timeline="t")
         np.testing.assert_allclose(times, t, atol=1e-9, rtol=0)
         np.testing.assert_allclose(v, traj[s], atol=1e-12, rtol=0)

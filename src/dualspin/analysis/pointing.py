@@ -35,11 +35,10 @@ import pandas as pd
 
 from dualspin.errors import ParameterError
 from dualspin.model import eom
-from dualspin.model.integrate import QUAT_COLUMNS
+from dualspin.model.integrate import QUAT_COLUMNS, STATE_COLUMNS
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import from_barred
 
-STATE_COLUMNS = ("omega_x", "omega_y", "omega_z", "omega_s", "alpha", "alpha_dot")
 DEFAULT_BORESIGHT = (1.0, 0.0, 0.0)  # a payload looking along platform x, normal to the spin axis
 
 
@@ -67,7 +66,7 @@ def _angle(a, b) -> np.ndarray:
     return np.arctan2(np.sqrt(np.sum(cross**2, axis=0)), np.sum(a * b, axis=0))
 
 
-def _unit(v, key: str) -> np.ndarray:
+def _unit_vector(v, key: str) -> np.ndarray:
     v = np.asarray(v, dtype=float)
     if v.shape != (3,) or not np.all(np.isfinite(v)):
         raise ParameterError(key, f"must be 3 finite numbers, got {v.tolist()}")
@@ -115,7 +114,7 @@ def pointing_error(H_body, boresight=DEFAULT_BORESIGHT) -> np.ndarray:
     which b stays at angle(b, z_hat) from H; the error is signed and bounded by the
     nutation angle, which it equals for b = z_hat. ``boresight`` need not be normalised.
     """
-    b = _unit(boresight, "boresight")
+    b = _unit_vector(boresight, "boresight")
     nominal = float(np.arccos(np.clip(b[2], -1.0, 1.0)))
     return _angle(np.asarray(H_body, dtype=float), b) - nominal
 
@@ -127,7 +126,7 @@ def nutation_from_quaternion(q, H_inertial0) -> np.ndarray:
     """
     q = _rows(q, QUAT_COLUMNS, "q")
     z = eom.quat_rotate(q, np.broadcast_to([[0.0], [0.0], [1.0]], (3, q.shape[1])))
-    return _angle(z, _unit(H_inertial0, "H_inertial0"))
+    return _angle(z, _unit_vector(H_inertial0, "H_inertial0"))
 
 
 def rigid_nutation_angle(case: Case) -> float:

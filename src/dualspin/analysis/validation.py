@@ -19,6 +19,7 @@ from scipy.optimize import minimize
 from dualspin import kbm
 from dualspin.errors import ValidationFailed
 from dualspin.model.integrate import (
+    BARRED_COLUMNS,
     COLUMNS,
     QUAT_COLUMNS,
     Integrator,
@@ -31,9 +32,8 @@ from dualspin.model.scaling import barred, barred_initial, case_from_barred
 
 log = logging.getLogger(__name__)
 
-STATE_COLUMNS = ("omega_x", "omega_y", "omega_z", "alpha")
-VARIABLES = ("wx_bar", "wy_bar", "wz_bar", "alpha_bar")
-SOLUTIONS = ("numerical", *kbm.VARIANTS, "unperturbed")
+CONVERGENCE_COLUMNS = ("omega_x", "omega_y", "omega_z", "alpha")  # compared between integrators
+COMPARED_SOLUTIONS = ("numerical", *kbm.VARIANTS, "unperturbed")  # the comparison table's order
 VISUAL_FRACTION = 0.02  # an error below 2 % of the amplitude is invisible at column width
 
 
@@ -41,14 +41,14 @@ def integrator_convergence(case: Case, methods, rtols, t_end: float, dt: float) 
     """Difference of each (method, rtol) run from a DOP853 reference 100x tighter than all."""
     rmin = max(min(rtols) / 100, 1e-13)  # scipy clamps rtol below ~2e-14
     ref = simulate(case, t_end, dt, Integrator("DOP853", rmin, rmin / 100))
-    amp = {c: float(np.max(np.abs(ref[c]))) for c in STATE_COLUMNS}
+    amp = {c: float(np.max(np.abs(ref[c]))) for c in CONVERGENCE_COLUMNS}
     rows = []
     for method in methods:
         for rtol in sorted(rtols, reverse=True):
             t0 = time.perf_counter()
             df = simulate(case, t_end, dt, Integrator(method, rtol, rtol * 1e-2))
             secs = time.perf_counter() - t0
-            diff = max(float(np.max(np.abs(df[c] - ref[c]))) / amp[c] for c in STATE_COLUMNS)
+            diff = max(float(np.max(np.abs(df[c] - ref[c]))) / amp[c] for c in CONVERGENCE_COLUMNS)
             drift = invariant_drift(df)
             rows.append(
                 {
@@ -119,12 +119,12 @@ def comparison_table(
     num = add_pointing_columns(num, case, boresight=boresight)
     tau = num.tau.to_numpy()
     out = {"tau": tau}
-    for v in VARIABLES:
+    for v in BARRED_COLUMNS:
         out[f"{v}_numerical"] = num[v].to_numpy()
     for variant in kbm.VARIANTS:
         sol = kbm.solve_case(case, variant)
         ev = sol.evaluate(tau)
-        for v in VARIABLES:
+        for v in BARRED_COLUMNS:
             out[f"{v}_{variant}"] = np.asarray(ev[v])
         if variant == "derived":
             out["nutation_deg_derived"] = np.degrees(
@@ -138,12 +138,12 @@ def comparison_table(
                 )
             )
             un = sol.unperturbed(tau)
-            for v in VARIABLES:
+            for v in BARRED_COLUMNS:
                 out[f"{v}_unperturbed"] = np.asarray(un[v])
     out["nutation_deg_numerical"] = num.nutation_deg.to_numpy()
     out["nutation_deg_rigid"] = np.full(tau.shape, np.degrees(rigid_nutation_angle(case)))
     carried = (*COLUMNS, *QUAT_COLUMNS, "pointing_deg")
-    for col in (c for c in carried if c not in ("tau", *VARIABLES)):
+    for col in (c for c in carried if c not in ("tau", *BARRED_COLUMNS)):
         out[col] = num[col].to_numpy()
     return pd.DataFrame(out)
 
@@ -158,11 +158,11 @@ def fit_metrics(pc: pd.DataFrame) -> pd.DataFrame:
     """
     rows = []
     tau = pc.tau.to_numpy()
-    for v in VARIABLES:
+    for v in BARRED_COLUMNS:
         ref = pc[f"{v}_numerical"].to_numpy()
         p2p_ref = float(np.ptp(ref))
         amp = p2p_ref if v == "wz_bar" else float(np.max(np.abs(ref)))
-        for s in SOLUTIONS[1:]:
+        for s in COMPARED_SOLUTIONS[1:]:
             y = pc[f"{v}_{s}"].to_numpy()
             dev = np.abs(y - ref)
             err = float(np.max(dev))
@@ -271,7 +271,7 @@ def epsilon_study(
         for window, tmax in (("fixed", tau_window), ("inverse_eps", 1.0 / eps)):
             sel = tau <= tmax + 1e-9
             for s, ev in sols.items():
-                for v in VARIABLES:
+                for v in BARRED_COLUMNS:
                     err = float(np.max(np.abs(np.asarray(ev[v])[sel] - num[v].to_numpy()[sel])))
                     rows.append(
                         {
@@ -298,12 +298,13 @@ def epsilon_slopes(df: pd.DataFrame) -> pd.DataFrame:
 
 def recording_inputs(pc: pd.DataFrame) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
     """Split a comparison table into the numerical trajectory and the barred overlays."""
-    traj = pc.rename(columns={f"{v}_numerical": v for v in VARIABLES})
+    traj = pc.rename(columns={f"{v}_numerical": v for v in BARRED_COLUMNS})
     traj = traj.rename(columns={"nutation_deg_numerical": "nutation_deg"})
     overlays = {}
-    for s in SOLUTIONS[1:]:
+    for s in COMPARED_SOLUTIONS[1:]:
         name = s if s == "unperturbed" else f"kbm_{s}"
-        overlays[name] = pd.DataFrame({"tau": pc.tau, **{v: pc[f"{v}_{s}"] for v in VARIABLES}})
+        overlays[name] = pd.DataFrame(
+            {"tau": pc.tau, **{v: pc[f"{v}_{s}"] for v in BARRED_COLUMNS}})
     return traj, overlays
 
 

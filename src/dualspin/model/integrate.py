@@ -14,22 +14,9 @@ from dualspin.model.parameters import Case
 from dualspin.model.scaling import omega_z_prime, to_barred
 
 METHODS = ("DOP853", "RK45", "Radau", "LSODA", "BDF")
-COLUMNS = (
-    "t",
-    "tau",
-    "omega_x",
-    "omega_y",
-    "omega_z",
-    "omega_s",
-    "alpha",
-    "alpha_dot",
-    "wx_bar",
-    "wy_bar",
-    "wz_bar",
-    "alpha_bar",
-    "H_norm",
-    "energy",
-)
+STATE_COLUMNS = ("omega_x", "omega_y", "omega_z", "omega_s", "alpha", "alpha_dot")  # Eqs 7-11
+BARRED_COLUMNS = ("wx_bar", "wy_bar", "wz_bar", "alpha_bar")  # Eq 14 scaling
+COLUMNS = ("t", "tau", *STATE_COLUMNS, *BARRED_COLUMNS, "H_norm", "energy")
 QUAT_COLUMNS = ("q_x", "q_y", "q_z", "q_w")
 
 
@@ -99,16 +86,8 @@ def trajectory_table(case: Case, t, y) -> pd.DataFrame:
     data = {
         "t": t,
         "tau": tau,
-        "omega_x": y[0],
-        "omega_y": y[1],
-        "omega_z": y[2],
-        "omega_s": y[3],
-        "alpha": y[4],
-        "alpha_dot": y[5],
-        "wx_bar": yb[0],
-        "wy_bar": yb[1],
-        "wz_bar": yb[2],
-        "alpha_bar": yb[4],
+        **dict(zip(STATE_COLUMNS, y[:6], strict=True)),
+        **dict(zip(BARRED_COLUMNS, yb[[0, 1, 2, 4]], strict=True)),
         "H_norm": np.sqrt(np.sum(H**2, axis=0)),
         "energy": eom.energy(y, p),
     }

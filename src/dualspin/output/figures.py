@@ -12,7 +12,7 @@ returns a small dict of what it located or annotated, for the report.
 * :func:`fig_epsilon`: max error vs epsilon (order of accuracy).
 * :func:`fig_pointing`: nutation angle vs tau and the peak-nutation map.
 
-Solutions have one look in every figure (:data:`SOLUTIONS`): numerical black solid,
+Solutions have one look in every figure (:data:`SOLUTION_STYLES`): numerical black solid,
 KBM derived / printed / improved in Okabe-Ito blue / vermillion / bluish green, unperturbed
 grey dashed. Figures are built with :class:`matplotlib.figure.Figure` (no pyplot state);
 PNG is rendered by Agg. Output bytes are reproducible: dates and software tags are dropped
@@ -47,7 +47,7 @@ METADATA = {
 SINGLE_COLUMN = 3.5  # in
 DOUBLE_COLUMN = 7.1  # in
 
-SOLUTIONS = {
+SOLUTION_STYLES = {
     "numerical": {"label": "numerical", "color": "black", "ls": "-", "lw": 1.8, "zorder": 2},
     "derived": {"label": "KBM, derived", "color": "#0072B2", "ls": "-", "lw": 0.9, "zorder": 5},
     "printed": {"label": "KBM, as printed", "color": "#D55E00", "ls": "-.", "lw": 0.9,
@@ -61,7 +61,7 @@ KBM_VARIANTS = ("derived", "printed", "improved")
 APPROXIMATIONS = (*KBM_VARIANTS, "unperturbed")
 MARKERS = {"derived": "o", "printed": "s", "improved": "^", "unperturbed": "D"}
 
-VARIABLES = {  # barred variable -> (symbol, paper figure number)
+BARRED_SYMBOLS = {  # barred variable -> (symbol, paper figure number)
     "wx_bar": (r"\bar\omega_x", 5),
     "wy_bar": (r"\bar\omega_y", 6),
     "wz_bar": (r"\bar\omega_z", 7),
@@ -130,9 +130,15 @@ def _select(df: pd.DataFrame, key: str, **equal) -> pd.DataFrame:
     return df[mask]
 
 
-def _flags(df: pd.DataFrame, column: str = "flags") -> np.ndarray:
+def _flag_strings(df: pd.DataFrame, column: str = "flags") -> np.ndarray:
     """The flag strings ('' = valid); missing values count as valid."""
     return df[column].fillna("").astype(str).to_numpy()
+
+
+def _check_variable(variable: str) -> None:
+    if variable not in BARRED_SYMBOLS:
+        raise ParameterError("variable",
+                             f"unknown {variable!r}; choose from {list(BARRED_SYMBOLS)}")
 
 
 def _grid(df: pd.DataFrame, columns, key: str):
@@ -150,7 +156,7 @@ def _grid(df: pd.DataFrame, columns, key: str):
     K1, K2 = np.meshgrid(k1, k2, indexing="ij")
     out = {}
     for col in columns:
-        out[col] = (_flags(d, col) if col in ("flags", "status")
+        out[col] = (_flag_strings(d, col) if col in ("flags", "status")
                     else d[col].to_numpy(dtype=float)).reshape(shape)
     return K1, K2, out
 
@@ -185,7 +191,7 @@ def _colorbar(fig: Figure, mappable, ax, label: str) -> None:
 
 
 def _style_kw(name: str, **over) -> dict:
-    s = SOLUTIONS[name]
+    s = SOLUTION_STYLES[name]
     kw = {"color": s["color"], "ls": s["ls"], "lw": s["lw"], "zorder": s["zorder"],
           "label": s["label"]}
     kw.update(over)
@@ -361,7 +367,7 @@ def fig4(cut_df: pd.DataFrame, minima: dict, shape_model: str, variant: str, out
 
     def curve(v):
         d = _select(shape_rows, "cut_df", variant=v).sort_values("k2")
-        y = np.where(_flags(d) == "", d["rms_wx"].to_numpy(dtype=float), np.nan)
+        y = np.where(_flag_strings(d) == "", d["rms_wx"].to_numpy(dtype=float), np.nan)
         return d["k2"].to_numpy(dtype=float), y, d["gamma"].to_numpy(dtype=float)
 
     x, y, gam = curve(variant)
@@ -396,7 +402,7 @@ def fig4(cut_df: pd.DataFrame, minima: dict, shape_model: str, variant: str, out
     nearest = min(mins, key=lambda m: abs(float(m["k2"]) - paper_k2)) if mins else None
     if mins:
         ax.plot([m["k2"] for m in mins], [m["rms"] for m in mins], ls="none", marker="o", ms=4,
-                mfc="white", mec=SOLUTIONS[variant]["color"], mew=0.9, zorder=6,
+                mfc="white", mec=SOLUTION_STYLES[variant]["color"], mew=0.9, zorder=6,
                 label="local minima")
         ix, iy, iz = (float(v) for v in nearest["inertia"])
         text = (f"$k_2 = {float(nearest['k2']):.3f}$\n"
@@ -491,7 +497,7 @@ def fig_validity(num_df: pd.DataFrame, map_df: pd.DataFrame, shape_model: str, o
         res = _resonance_curves(ax, G1, G2, gg["gamma"], color=RESONANCE_COLOR_ON_DARK)
         handles.update({h.get_gid(): h for h in res})
         handles["paper"] = _paper_marker(ax)
-        ax.set_title(f"({letter}) {SOLUTIONS[v]['label']}", loc="left")
+        ax.set_title(f"({letter}) {SOLUTION_STYLES[v]['label']}", loc="left")
         _map_axes(ax)
         ax.set_xlim(K1.min() - dk1, K1.max() + dk1)
         ax.set_ylim(K2.min() - dk2, K2.max() + dk2)
@@ -529,9 +535,8 @@ def fig5_8(pc_df: pd.DataFrame, variable: str, out_pdf, out_png,
     wz_bar - b with b the unperturbed value (Eq 24), as the paper's Fig 7 is "centered at that
     unperturbed value". Returns the max abs error of each solution over the plotted window.
     """
-    if variable not in VARIABLES:
-        raise ParameterError("variable", f"unknown {variable!r}; choose from {list(VARIABLES)}")
-    symbol, number = VARIABLES[variable]
+    _check_variable(variable)
+    symbol, number = BARRED_SYMBOLS[variable]
     _require(pc_df, ("tau", f"{variable}_numerical"), "pc_df")
     d = pc_df.sort_values("tau")
     if tau_max is not None:
@@ -587,8 +592,7 @@ def fig_epsilon(eps_df: pd.DataFrame, slopes_df: pd.DataFrame, out_pdf, out_png,
     Slopes come from ``slopes_df`` (shown in the legend); dotted guides of slope 1 and 2 are
     drawn below the data through the largest epsilon.
     """
-    if variable not in VARIABLES:
-        raise ParameterError("variable", f"unknown {variable!r}; choose from {list(VARIABLES)}")
+    _check_variable(variable)
     _require(eps_df, ("epsilon", "window", "variant", "variable", "max_err"), "eps_df")
     _require(slopes_df, ("window", "variant", "variable", "slope"), "slopes_df")
     e = _select(eps_df, "eps_df", variable=variable)
@@ -607,7 +611,7 @@ def fig_epsilon(eps_df: pd.DataFrame, slopes_df: pd.DataFrame, out_pdf, out_png,
             sv = s[(s["window"] == w) & (s["variant"] == v)]["slope"]
             slope = float(sv.iloc[0]) if len(sv) else None
             slopes[w][v] = slope
-            label = SOLUTIONS[v]["label"] + ("" if slope is None else f", slope {slope:.2f}")
+            label = SOLUTION_STYLES[v]["label"] + ("" if slope is None else f", slope {slope:.2f}")
             ax.plot(dv["epsilon"], dv["max_err"], marker=MARKERS[v], ms=3.5,
                     **_style_kw(v, label=label, lw=1.0))
         lo = ew[ew["max_err"] > 0]
@@ -626,7 +630,7 @@ def fig_epsilon(eps_df: pd.DataFrame, slopes_df: pd.DataFrame, out_pdf, out_png,
         ax.grid(True, which="major")
         ax.legend(loc="lower right", fontsize=6)
         ax.margins(x=0.15)
-    sym = VARIABLES[variable][0]
+    sym = BARRED_SYMBOLS[variable][0]
     axes[0].set_ylabel(f"max$_\\tau\\,|{sym} - {sym}" + r"^{\rm num}|$")
     _save(fig, out_pdf, out_png)
     return {"variable": variable, "slopes": slopes}
@@ -708,7 +712,7 @@ def fig_pointing(pc_df: pd.DataFrame, nut_df: pd.DataFrame, shape_model: str, va
         label=f"min on $k_1 = {minimum['k1']:g}$: $k_2 = {minimum['k2']:.3f}$")[0])
     handles.append(_paper_marker(right))
     _map_axes(right)
-    right.set_title(f"(b) peak $\\theta$, {SOLUTIONS[variant]['label']}", loc="left")
+    right.set_title(f"(b) peak $\\theta$, {SOLUTION_STYLES[variant]['label']}", loc="left")
     right.legend(handles=handles, loc="lower left", fontsize=6, framealpha=0.85, frameon=True,
                  edgecolor="none")
     _colorbar(fig, cf, right, r"peak nutation $\theta$ (deg)")

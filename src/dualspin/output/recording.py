@@ -56,7 +56,7 @@ import dualspin
 from dualspin.analysis import pointing
 from dualspin.errors import DualspinError, ParameterError
 from dualspin.model import eom
-from dualspin.model.integrate import QUAT_COLUMNS
+from dualspin.model.integrate import BARRED_COLUMNS, COLUMNS, QUAT_COLUMNS, STATE_COLUMNS
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import barred, barred_initial
 
@@ -81,15 +81,13 @@ FILE.rrd` check a file without any viewer. In the viewer the `tau` timeline is l
 in seconds: 1 s on it is one unit of the nondimensional time tau; `t` is physical time.
 """
 
-VARIABLES = (  # (entity path, trajectory column, label)
+BARRED_ENTITIES = (  # (entity path, trajectory column, label)
     ("omega_bar/x", "wx_bar", "ω̄x"),
     ("omega_bar/y", "wy_bar", "ω̄y"),
     ("omega_bar/z", "wz_bar", "ω̄z"),
     ("alpha_bar", "alpha_bar", "ᾱ"),
 )
-STATE = ("omega_x", "omega_y", "omega_z", "omega_s", "alpha", "alpha_dot")
-REQUIRED = ("t", "tau", *STATE, "wx_bar", "wy_bar", "wz_bar", "alpha_bar", "H_norm", "energy")
-OVERLAY_COLUMNS = ("tau", "wx_bar", "wy_bar", "wz_bar", "alpha_bar")
+OVERLAY_COLUMNS = ("tau", *BARRED_COLUMNS)
 STYLE = {  # solution -> (colour, legend name)
     "numerical": ((20, 20, 20), "numerical"),
     "kbm_derived": ((214, 39, 40), "KBM (derived)"),
@@ -121,7 +119,7 @@ def default_blueprint(with_errors: bool = True, with_3d: bool = True,
     """The default layout: time series (solutions over errors) beside the 3-D view, then
     an invariants/pointing tab and a dimensional-state tab; time panel on ``tau``."""
     columns = []
-    for path, _, label in VARIABLES:
+    for path, _, label in BARRED_ENTITIES:
         views = [_series_view(origin=f"/{path}", name=label)]
         if with_errors:
             views.append(_series_view(origin=f"/error/{path}", name=f"{label} − numerical"))
@@ -145,7 +143,7 @@ def default_blueprint(with_errors: bool = True, with_3d: bool = True,
     if with_3d:
         checks.append(rrb.Spatial2DView(origin="/pointing/footprint",
                                         name="spin axis around H [deg]"))
-    state = [_series_view(origin=f"/state/{s}", name=s) for s in STATE]
+    state = [_series_view(origin=f"/state/{s}", name=s) for s in STATE_COLUMNS]
     return rrb.Blueprint(
         rrb.Tabs(solutions, rrb.Grid(*checks, grid_columns=2, name="invariants & pointing"),
                  rrb.Grid(*state, grid_columns=3, name="state (SI)"),
@@ -373,7 +371,7 @@ def _write(rec, case, traj, overlays, errors, properties, with_3d) -> None:
     rec.log("about", rr.TextDocument(_about(case, overlays), media_type="text/markdown"),
             static=True)
 
-    for path, col, _ in VARIABLES:
+    for path, col, _ in BARRED_ENTITIES:
         colour, label = STYLE["numerical"]
         _series(rec, f"{path}/numerical", index, traj[col], colour, label, width=2.5)
         for i, (name, df) in enumerate(overlays.items()):
@@ -382,7 +380,7 @@ def _write(rec, case, traj, overlays, errors, properties, with_3d) -> None:
         for i, (name, df) in enumerate(errors.items()):
             colour, label = _colour(name, i)
             _series(rec, f"error/{path}/{name}", index, df[col], colour, label)
-    for s in STATE:
+    for s in STATE_COLUMNS:
         _scalars(rec, f"state/{s}", index, traj[s])
     for inv in ("H_norm", "energy"):
         v = traj[inv].to_numpy(dtype=float)
@@ -419,7 +417,7 @@ def write_recording(path, case: Case, traj: pd.DataFrame, overlays=None, errors=
     renamed over ``path``, so an interrupted run never leaves a partial ``.rrd``.
     """
     path = Path(path)
-    _check_table(traj, REQUIRED + (QUAT_COLUMNS if with_3d else ()), "traj")
+    _check_table(traj, COLUMNS + (QUAT_COLUMNS if with_3d else ()), "traj")
     tau = traj["tau"].to_numpy(dtype=float)
     if len(tau) < 2 or not np.all(np.diff(tau) > 0):
         raise ParameterError("traj.tau", "must be increasing with at least 2 samples")
@@ -427,7 +425,7 @@ def write_recording(path, case: Case, traj: pd.DataFrame, overlays=None, errors=
     if errors is None:
         errors = {name: pd.DataFrame({"tau": tau, **{
             c: df[c].to_numpy(dtype=float) - traj[c].to_numpy(dtype=float)
-            for _, c, _ in VARIABLES}}) for name, df in overlays.items()}
+            for _, c, _ in BARRED_ENTITIES}}) for name, df in overlays.items()}
     errors = _check_solutions(errors, traj, "errors")
     properties = _check_properties(properties)
     if not isinstance(application_id, str) or not application_id:
