@@ -1,4 +1,15 @@
-"""Typed errors: every bad input names the parameter and the reason."""
+"""Typed errors: every bad input names the parameter and the reason; the type checks they
+rest on."""
+
+
+def is_number(value) -> bool:
+    """An int or float but not a bool (bool is an int subclass; `true` in a case is not 1)."""
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def is_integer(value) -> bool:
+    """An int, not a bool."""
+    return isinstance(value, int) and not isinstance(value, bool)
 
 
 class DualspinError(Exception):

@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from dualspin import kbm
-from dualspin.errors import ParameterError
+from dualspin.errors import ParameterError, is_integer
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import barred, barred_initial
 from dualspin.model.shapes import realisable_k, tip_inertia
@@ -41,7 +41,7 @@ MAP_COLUMNS = (
 def axis(spec: dict, key: str) -> np.ndarray:
     """Grid axis from a config entry {min, max, n}."""
     n = spec["n"]
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+    if not is_integer(n) or n < 1:
         raise ParameterError(f"{key}.n", f"must be an integer >= 1, got {n!r}")
     if n > 1 and not spec["min"] < spec["max"]:
         raise ParameterError(f"{key}.min", "must be < max")

@@ -28,9 +28,10 @@ from typing import NamedTuple
 
 import numba
 import numpy as np
+from numba.extending import register_jitable
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
-from dualspin.errors import DualspinError, ParameterError
+from dualspin.errors import DualspinError, ParameterError, is_integer, is_number
 from dualspin.model import eom
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import omega_z_prime
@@ -61,6 +62,7 @@ _EPS = float(np.finfo(float).eps)
 # that a kernel recompiled for a changed right-hand side never links a stale cached helper.
 # The small helpers are inlined into the step loop at Numba IR level (measured 2x faster).
 _JIT = {"error_model": "numpy"}
+register_jitable(inline="always", **_JIT)(eom.inertia_momentum)
 _rhs_core = numba.njit(**_JIT)(eom.rhs_core)
 
 
@@ -259,16 +261,18 @@ def _one(p, y0, t, rtol, atol, max_steps, out):
     return SUCCESS, n_steps, nfev, j
 
 
-_RHS_DIGEST = hashlib.sha256(inspect.getsource(eom.rhs_core).encode()).hexdigest()
+_RHS_DIGEST = hashlib.sha256(
+    "".join(inspect.getsource(f) for f in (eom.rhs_core, eom.inertia_momentum)).encode()
+).hexdigest()
 
 
 def _make_kernel(rhs_digest: str):
     """The parallel batch loop; it returns the right-hand-side digest it was compiled with.
 
-    Numba's on-disk cache does not notice when a *called* function (``eom.rhs_core``)
-    changes, but it hashes a kernel's closure variables into the cache key. ``rhs_digest``
-    (SHA-256 of the right-hand side's source) is such a variable, so editing Eqs 7-11
-    recompiles the kernel; :func:`integrate_batch` checks the returned digest.
+    Numba's on-disk cache does not notice when a *called* function (``eom.rhs_core``,
+    ``eom.inertia_momentum``) changes, but it hashes a kernel's closure variables into the
+    cache key. ``rhs_digest`` (SHA-256 of the right-hand side's source) is such a variable, so
+    editing Eqs 7-11 recompiles the kernel; :func:`integrate_batch` checks the returned digest.
     """
 
     @numba.njit(parallel=True, cache=True, **_JIT)
@@ -324,13 +328,12 @@ def solve_batch(params, y0, t_eval, rtol: float = 1e-10, atol: float = 1e-12,
     if np.any(np.diff(t, axis=1) <= 0):
         raise ParameterError("t_eval", "must be strictly increasing")
     for key, v, lo in (("rtol", rtol, 100 * _EPS), ("atol", atol, 0.0)):
-        if isinstance(v, bool) or not isinstance(v, int | float) or not lo < v < 1:
+        if not is_number(v) or not lo < v < 1:
             raise ParameterError(key, f"must be a number in ({lo:g}, 1), got {v!r}")
-    if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
+    if not is_integer(max_steps) or max_steps < 1:
         raise ParameterError("max_steps", f"must be a positive integer, got {max_steps!r}")
     top = numba.config.NUMBA_NUM_THREADS
-    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
-                                or not 1 <= threads <= top):
+    if threads is not None and (not is_integer(threads) or not 1 <= threads <= top):
         raise ParameterError("threads", f"must be an integer in [1, {top}], got {threads!r}")
     out = np.empty((n, N_STATE, t.shape[1]))
     status = np.empty(n, dtype=np.int8)

@@ -50,11 +50,23 @@ def initial_state(case: Case) -> np.ndarray:
     return np.array([*case.omega0, case.omega_s0, case.alpha0, case.alpha_dot0], dtype=float)
 
 
+def inertia_momentum(wx, wy, wz, ws, ad, s, c, A, C, Ir, Iy, D):
+    """J(alpha) entries (Jxx, Jzz, Jxz) and H = J omega + I_r (omega_s + omega_z) k +
+    Iy alpha_dot j (Eqs 4, 7-9; module docstring) from s = sin alpha, c = cos alpha and
+    D = Ix - Iz. Floats or broadcasting arrays alike; compiled as is by :mod:`.batch`."""
+    jxx = A - D * s * s
+    jzz = C + D * s * s
+    jxz = -D * s * c
+    hx = jxx * wx + jxz * wz
+    hy = A * wy + Iy * ad
+    hz = jxz * wx + jzz * wz + Ir * (ws + wz)
+    return jxx, jzz, jxz, hx, hy, hz
+
+
 def mass_matrix(y, p: Params) -> np.ndarray:
     """M(q) of M qdd = f, rows (x, y, z, rotor, alpha), columns (wx', wy', wz', ws', alpha'')."""
-    D = p.Ix - p.Iz
-    s, c = math.sin(y[4]), math.cos(y[4])
-    jxx, jzz, jxz = p.A - D * s * s, p.C + D * s * s, -D * s * c
+    jxx, jzz, jxz, *_ = inertia_momentum(*y[:4], y[5], math.sin(y[4]), math.cos(y[4]),
+                                         p.A, p.C, p.I_r, p.Iy, p.Ix - p.Iz)
     return np.array(
         [
             [jxx, 0.0, jxz, 0.0, 0.0],
@@ -72,10 +84,8 @@ def forcing(y, p: Params) -> np.ndarray:
     D = p.Ix - p.Iz
     s, c = math.sin(a), math.cos(a)
     s2, c2 = 2.0 * s * c, c * c - s * s
-    jxx, jzz, jxz = p.A - D * s * s, p.C + D * s * s, -D * s * c
-    hx = jxx * wx + jxz * wz
-    hy = p.A * wy + p.Iy * ad
-    hz = jxz * wx + jzz * wz + p.I_r * (ws + wz)
+    jxx, jzz, jxz, hx, hy, hz = inertia_momentum(wx, wy, wz, ws, ad, s, c,
+                                                 p.A, p.C, p.I_r, p.Iy, D)
     # (dJ/dt) omega, with dJ/dalpha = D [[-sin2a, 0, -cos2a], [0, 0, 0], [-cos2a, 0, sin2a]]
     jdot_x = ad * D * (-s2 * wx - c2 * wz)
     jdot_z = ad * D * (-c2 * wx + s2 * wz)
@@ -102,12 +112,7 @@ def rhs_core(y, A, C, Ir, Ky, Ix, Iy, Iz, T, out):
     c = math.cos(a)
     s2 = 2.0 * s * c
     c2 = c * c - s * s
-    jxx = A - D * s * s
-    jzz = C + D * s * s
-    jxz = -D * s * c
-    hx = jxx * wx + jxz * wz
-    hy = A * wy + Iy * ad
-    hz = jxz * wx + jzz * wz + Ir * (ws + wz)
+    jxx, jzz, jxz, hx, hy, hz = inertia_momentum(wx, wy, wz, ws, ad, s, c, A, C, Ir, Iy, D)
     fx = -ad * D * (-s2 * wx - c2 * wz) - (wy * hz - wz * hy)
     fy = -(wz * hx - wx * hz)
     fz = -ad * D * (-c2 * wx + s2 * wz) - (wx * hy - wy * hx) - T
@@ -140,20 +145,16 @@ def rhs(t, y, p: Params):
 def angular_momentum(y, p: Params) -> np.ndarray:
     """System angular momentum H in platform axes, (3, ...) broadcast over states (3, N)."""
     wx, wy, wz, ws, a, ad = (np.asarray(y[i], dtype=float) for i in range(6))
-    D = p.Ix - p.Iz
-    s, c = np.sin(a), np.cos(a)
-    jxx, jzz, jxz = p.A - D * s * s, p.C + D * s * s, -D * s * c
-    return np.stack(
-        [jxx * wx + jxz * wz, p.A * wy + p.Iy * ad, jxz * wx + jzz * wz + p.I_r * (ws + wz)]
-    )
+    *_, hx, hy, hz = inertia_momentum(wx, wy, wz, ws, ad, np.sin(a), np.cos(a),
+                                      p.A, p.C, p.I_r, p.Iy, p.Ix - p.Iz)
+    return np.stack([hx, hy, hz])
 
 
 def energy(y, p: Params):
     """Total mechanical energy T + V (Eq 4 + Eq 6) [J], broadcast over states (6, N)."""
     wx, wy, wz, ws, a, ad = (np.asarray(y[i], dtype=float) for i in range(6))
-    D = p.Ix - p.Iz
-    s, c = np.sin(a), np.cos(a)
-    jxx, jzz, jxz = p.A - D * s * s, p.C + D * s * s, -D * s * c
+    jxx, jzz, jxz, *_ = inertia_momentum(wx, wy, wz, ws, ad, np.sin(a), np.cos(a),
+                                         p.A, p.C, p.I_r, p.Iy, p.Ix - p.Iz)
     kin = 0.5 * (jxx * wx**2 + 2 * jxz * wx * wz + jzz * wz**2 + p.A * wy**2)
     kin = kin + 0.5 * p.I_r * (ws + wz) ** 2 + p.Iy * wy * ad + 0.5 * p.Iy * ad**2
     return kin + 0.5 * p.K_y * a**2

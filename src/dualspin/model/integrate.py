@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 from scipy.integrate import solve_ivp
 
-from dualspin.errors import DualspinError, ParameterError
+from dualspin.errors import DualspinError, ParameterError, is_number
 from dualspin.model import eom
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import omega_z_prime, to_barred
@@ -35,14 +35,14 @@ class Integrator:
             )
         for key in ("rtol", "atol"):
             v = getattr(self, key)
-            if isinstance(v, bool) or not isinstance(v, int | float) or not 0 < v < 1:
+            if not is_number(v) or not 0 < v < 1:
                 raise ParameterError(f"integrator.{key}", f"must be a number in (0, 1), got {v!r}")
 
 
 def time_grid(t_end: float, dt: float, key: str = "t_end") -> np.ndarray:
     """t = 0, dt, ..., t_end inclusive; t_end must be a whole number of steps."""
     for k, v in ((key, t_end), ("dt", dt)):
-        if isinstance(v, bool) or not isinstance(v, int | float) or not np.isfinite(v) or v <= 0:
+        if not is_number(v) or not np.isfinite(v) or v <= 0:
             raise ParameterError(k, f"must be a finite number > 0, got {v!r}")
     n = t_end / dt
     steps = round(n)

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import yaml
 
-from dualspin.errors import ParameterError
+from dualspin.errors import ParameterError, is_number
 from dualspin.model.shapes import MODEL_NAMES, shape_k, tip_inertia, triangle_violations
 
 _TOP = {"name", "spacecraft", "tip", "initial", "epsilon", "rotor_torque"}
@@ -36,7 +36,7 @@ _INITIAL = {"omega", "omega_s", "alpha", "alpha_dot"}
 
 
 def _number(value, key: str, positive: bool = False, nonneg: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
+    if not is_number(value):
         raise ParameterError(key, f"must be a number, got {type(value).__name__} {value!r}")
     v = float(value)
     if not math.isfinite(v):
