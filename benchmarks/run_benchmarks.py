@@ -1,4 +1,4 @@
-"""Performance benchmarks of issue 8, measured side by side in one run (not part of the tests).
+"""Performance benchmarks, measured side by side in one run (not part of the tests).
 
     python benchmarks/run_benchmarks.py [--out results/bench/bench.json] [--quick]
 
@@ -18,11 +18,10 @@ Sections (each a top-level key of the JSON):
   21^2, 51^2, 101^2, 201^2 points (the ``numerical_map`` settings of config/config.yaml), and
   the largest map this machine completes in 10 minutes.
 - ``kbm``: the closed-form map (``dualspin.kbm``): points/s for coefficients + RMS, and for
-  evaluating the solution at 1000 tau values per point, against grid size. Skipped with a
-  note while ``dualspin.kbm`` is not importable.
+  evaluating the solution at 1000 tau values per point, against grid size.
 - ``snakemake``: wall time of the latest full run (``.snakemake/log``) and its slowest rules
   (the ``benchmarks/**/*.tsv`` files written by the rules' ``benchmark:`` directives).
-- ``goals``: the issue's three goals, measured figure, target, met or not.
+- ``goals``: the three performance targets (``GOALS``), measured figure, target, met or not.
 
 Timings are wall-clock best-of-n with the CPU time beside them (the machine may be shared:
 see the load averages in ``machine``).
@@ -48,13 +47,14 @@ import scipy
 import yaml
 from scipy.integrate import solve_ivp
 
-from dualspin.analysis.sweep import random_cases
+from dualspin import kbm
+from dualspin.analysis.sweep import ShapeGrid, barred_arrays, numerical_map_chunk, random_cases
 from dualspin.io import write_json
 from dualspin.model import eom
 from dualspin.model.batch import params_from_cases, solve_batch, t_from_tau, y0_from_cases
 from dualspin.model.integrate import time_grid
 from dualspin.model.parameters import Case, load_case
-from dualspin.model.scaling import omega_z_prime, to_barred
+from dualspin.model.scaling import barred_initial, omega_z_prime, to_barred
 from dualspin.model.shapes import realisable_k, tip_inertia
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -310,18 +310,15 @@ def numerical_map(sizes, pipeline_sizes, cfg: dict, chunk: int = 1024) -> dict:
     rtol, atol = cfg["integrator"]["rtol"], cfg["integrator"]["atol"]
     for n in pipeline_sizes:
         grid_spec = dict(spec, k1=dict(spec["k1"], n=n), k2=dict(spec["k2"], n=n))
-        try:
-            from dualspin.analysis.sweep import numerical_map_chunk
-            def chunk_of(g=grid_spec):
-                return numerical_map_chunk(base, sweep, g, rtol, atol, 1, 1)
 
-            _, tm = timed(chunk_of)
-            _, peak = peak_traced(chunk_of)
-            pipeline.append({"n": n, "points": n * n, "timing": tm,
-                             "points_per_s": n * n / tm["best_s"], "peak_traced_MiB": peak,
-                             "peak_traced_KiB_per_point": peak * 1024 / (n * n)})
-        except Exception as exc:  # the pipeline is developed in parallel: report, go on
-            pipeline.append({"n": n, "error": f"{type(exc).__name__}: {exc}"})
+        def chunk_of(g=grid_spec):
+            return numerical_map_chunk(base, sweep, g, rtol, atol, 1, 1)
+
+        _, tm = timed(chunk_of)
+        _, peak = peak_traced(chunk_of)
+        pipeline.append({"n": n, "points": n * n, "timing": tm,
+                         "points_per_s": n * n / tm["best_s"], "peak_traced_MiB": peak,
+                         "peak_traced_KiB_per_point": peak * 1024 / (n * n)})
     extrapolated = [{"n": n, "points": n * n, "wall_s": n * n / rate}
                     for n in (21, 51, 101, 201) if n not in measured]
     return {
@@ -332,9 +329,8 @@ def numerical_map(sizes, pipeline_sizes, cfg: dict, chunk: int = 1024) -> dict:
         "sizes": rows, "extrapolated_from_largest": extrapolated,
         "pipeline_numerical_map_chunk": pipeline,
         "largest_n_in_10_min": int(np.floor(np.sqrt(600.0 * rate))),
-        "pipeline_largest_n_in_10_min": next(
-            (int(np.floor(np.sqrt(600.0 * r["points_per_s"]))) for r in pipeline[::-1]
-             if "points_per_s" in r), None),
+        "pipeline_largest_n_in_10_min": (
+            int(np.floor(np.sqrt(600.0 * pipeline[-1]["points_per_s"]))) if pipeline else None),
         "memory_note": "peak traced memory is that of one chunk (chunk x 6 x samples x 8 B plus "
                        "the reduction), independent of the grid size; integrating a whole map "
                        "in one call needs unchunked_y_MiB for y alone; the pipeline's "
@@ -345,14 +341,7 @@ def numerical_map(sizes, pipeline_sizes, cfg: dict, chunk: int = 1024) -> dict:
 
 
 def kbm_section(sizes, eval_n: int, variant: str | None) -> dict:
-    """Closed-form map throughput; skipped while dualspin.kbm is not importable."""
-    try:
-        from dualspin import kbm
-        from dualspin.analysis.sweep import ShapeGrid, barred_arrays
-        from dualspin.model.scaling import barred_initial
-    except ImportError as exc:
-        return {"skipped": True, "points_per_s": None,
-                "note": f"dualspin.kbm not importable ({exc}); re-run this script later"}
+    """Closed-form map throughput."""
     cfg = config()
     base = load_case(ROOT / cfg["case"])
     sweep = cfg["sweep"]
@@ -461,11 +450,10 @@ def main(argv=None) -> int:
     bench["kbm"] = kbm_section((21, 51) if args.quick else (21, 51, 101, 201),
                                51 if args.quick else 201, args.kbm_variant)
     bench["snakemake"] = snakemake_section()
-    kbm_rate = bench["kbm"].get("points_per_s")
+    kbm_rate = bench["kbm"]["points_per_s"]
     bench["goals"] = {
         "kbm_points_per_s": {"target": GOALS["kbm_points_per_s"], "measured": kbm_rate,
-                             "met": None if kbm_rate is None
-                             else kbm_rate >= GOALS["kbm_points_per_s"]},
+                             "met": kbm_rate >= GOALS["kbm_points_per_s"]},
         "speedup_vs_baseline": {
             "target": GOALS["speedup_vs_baseline"],
             "measured": bench["fast_path"]["speedup_vs_baseline"],

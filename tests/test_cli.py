@@ -1,4 +1,4 @@
-"""CLI: the kbm subcommand, view, and the simulate --rrd path (issues 4, 6)."""
+"""CLI: the kbm subcommand, view, and the simulate --rrd path."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The model (issue 2): cases, shapes, scaling, full equations, integration, CLI."""
+"""The model: cases, shapes, scaling, full equations, integration, CLI."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Pointing accuracy (issue 9): invariants of the attitude, nutation angle, closed forms."""
+"""Pointing accuracy: invariants of the attitude, nutation angle, closed forms."""
 
 from dataclasses import replace
 from pathlib import Path

@@ -1,4 +1,4 @@
-"""Rerun recordings (issue 6): content read back with RrdReader, never by bytes."""
+"""Rerun recordings: content read back with RrdReader, never by bytes."""
 
 import time
 from pathlib import Path

@@ -1,4 +1,4 @@
-"""Integrator validation verdicts and the comparison tables (issue 5)."""
+"""Integrator validation verdicts and the comparison tables."""
 
 from __future__ import annotations
 

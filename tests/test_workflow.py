@@ -1,4 +1,4 @@
-"""The pipeline end to end on config/test.yaml, through the Snakemake CLI (issue 7).
+"""The pipeline end to end on config/test.yaml, through the Snakemake CLI.
 
 One module-scoped run of the whole DAG in a temporary copy of the workflow; the tests then
 assert on the values in its outputs, on incremental behaviour and on bad configs.

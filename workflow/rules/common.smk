@@ -1,6 +1,5 @@
 # Config validation and helpers shared by all rule files (no rules here).
 import hashlib
-import sys
 from pathlib import Path
 
 from snakemake.utils import validate
@@ -51,7 +50,6 @@ def _source_digest(root="src/dualspin", exclude=("figures.py",)):
 
 
 PKG_DIGEST = _source_digest()
-PY = sys.executable
 STYLE = workflow.source_path("../../src/dualspin/output/styles/paper.mplstyle")
 CASE_NAME = Path(config["case"]).stem
 VALIDATION_CASES = {Path(p).stem: p for p in config["validation_cases"]}

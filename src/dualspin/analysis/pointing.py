@@ -1,4 +1,4 @@
-"""Pointing accuracy (issue 9): nutation of the platform spin axis about the angular momentum.
+"""Pointing accuracy: nutation of the platform spin axis about the angular momentum.
 
 The system is torque free, so the angular momentum H is fixed in inertial space; pointing
 is measured against it. In platform axes (:func:`dualspin.model.eom.angular_momentum`)

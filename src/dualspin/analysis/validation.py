@@ -227,8 +227,8 @@ def frequency_table(case: Case, pc: pd.DataFrame) -> pd.DataFrame:
     )
     for v, sol in sols.items():
         c = sol.constants
-        p = float(c.get("nu_precession", 1.0 + eps * float(c["xi1"])))
-        q = float(c.get("nu_torsion", gamma + eps * float(c["psi1"])))
+        p = float(c["nu_precession"])
+        q = float(c["nu_torsion"])
         rows.append(
             {
                 "solution": v,

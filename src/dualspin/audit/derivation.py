@@ -239,7 +239,7 @@ class Comparison(NamedTuple):
 
 @lru_cache(maxsize=1)
 def compare_dimensional() -> dict[str, Comparison]:
-    """Each printed Eq 7-11 against the derived equations (2a)."""
+    """Each printed Eq 7-11 against the derived equations."""
     derived = {k: to_symbols(v) for k, v in derived_eom().items()}
     out = {}
     for eq, expr in P.printed_eom().items():
@@ -425,7 +425,7 @@ def _eom_checks() -> tuple[dict, ...]:
 
 
 def eom_checks() -> list[dict]:
-    """Verdicts on the printed Eqs 7-11 against the Lagrangian (2a); deterministic."""
+    """Verdicts on the printed Eqs 7-11 against the Lagrangian; deterministic."""
     return [dict(c) for c in _eom_checks()]
 
 
@@ -482,7 +482,7 @@ def _nondim_checks() -> tuple[dict, ...]:
 
 
 def nondim_checks() -> list[dict]:
-    """Verdicts on the printed Eqs 15-19 and 21 against the scaled derivation (2b)."""
+    """Verdicts on the printed Eqs 15-19 and 21 against the scaled derivation."""
     return [dict(c) for c in _nondim_checks()]
 
 
@@ -559,7 +559,7 @@ def printed_rhs(case: Case):
 
 def printed_eom_drift(case: Case, t_end: float = 120.0, dt: float = 0.05,
                       integrator: Integrator = PAPER_INTEGRATOR) -> dict:
-    """Integrate the printed Eqs 7-11 and the derived equations; invariant drifts (2c).
+    """Integrate the printed Eqs 7-11 and the derived equations; invariant drifts.
 
     Returns the max relative drift of |H| and T + V
     (:func:`dualspin.model.integrate.invariant_drift`) for both, and the largest difference of

@@ -98,16 +98,6 @@ def tip_inertia(k1, k2, mass: float, density: float, model: str = "box"):
     return s * ix, s * iy, s * iz
 
 
-def shape_dimensions(k1: float, k2: float, mass: float, density: float, model: str = "box"):
-    """Extents (d_x, d_y, d_z) [m] of the tip body, in the model's convention."""
-    if model not in SHAPE_MODELS:
-        raise ParameterError("tip.shape.model", f"{model!r} has no physical dimensions")
-    sm = SHAPE_MODELS[model]
-    ix, iy, iz = (float(v) for v in tip_inertia(k1, k2, mass, density, model))
-    p = np.array([(iy + iz - ix) / 2, (ix + iz - iy) / 2, (ix + iy - iz) / 2])
-    return tuple(float(v) for v in np.sqrt(p / (mass * np.asarray(sm.kappa))))
-
-
 def realisable_k(k1, k2):
     """True where (k1, k2) is inside the open realisable square |k1| < 1, |k2| < 1."""
     k1 = np.asarray(k1, dtype=float)

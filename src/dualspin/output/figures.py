@@ -16,7 +16,7 @@ Solutions have one look in every figure (:data:`SOLUTION_STYLES`): numerical bla
 KBM derived / printed / improved in Okabe-Ito blue / vermillion / bluish green, unperturbed
 grey dashed. Figures are built with :class:`matplotlib.figure.Figure` (no pyplot state);
 PNG is rendered by Agg. Output bytes are reproducible: dates and software tags are dropped
-through ``metadata`` (GUIDE §5.2), and each file is written to a temporary file beside it
+through ``metadata``, and each file is written to a temporary file beside it
 and renamed, so an interrupted run leaves no half-written figure.
 """
 

@@ -1,4 +1,4 @@
-"""Rerun recordings (issue 6): one ``.rrd`` per case, solutions overlaid as in Figs 5-8.
+"""Rerun recordings: one ``.rrd`` per case, solutions overlaid as in Figs 5-8.
 
 Timelines. Rerun timelines are integer sequences, durations or timestamps; there is no
 plain float timeline. Every series is logged on two duration timelines:
