@@ -19,6 +19,11 @@ Sections (each a top-level key of the JSON):
   the largest map this machine completes in 10 minutes.
 - ``kbm``: the closed-form map (``dualspin.kbm``): points/s for coefficients + RMS, and for
   evaluating the solution at 1000 tau values per point, against grid size.
+- ``peer``: the same trajectory (paper case, t in [0, peer.t_end], samples every
+  ``peer.sample``) at the same accuracy (max rate error <= ``peer.target`` against DOP853 at
+  rtol 1e-13) from Basilisk (RKF78 and RK4), ``solve_ivp`` and the batch fast path: each at
+  the loosest setting of its ladder that reaches the accuracy, its run time, and the ratios.
+  Skipped with a note when Basilisk is not installed.
 - ``snakemake``: wall time of the latest full run (``.snakemake/log``) and its slowest rules
   (the ``benchmarks/**/*.tsv`` files written by the rules' ``benchmark:`` directives).
 - ``goals``: the three performance targets (``GOALS``), measured figure, target, met or not.
@@ -394,6 +399,68 @@ def kbm_section(sizes, eval_n: int, variant: str | None) -> dict:
     }
 
 
+PEER_LADDERS = {  # coarse to fine: solve_ivp / batch rtol (atol = rtol/100), Basilisk settings
+    "solve_ivp": (1e-8, 1e-9, 1e-10, 1e-11, 1e-12),
+    "batch": (1e-8, 1e-9, 1e-10, 1e-11, 1e-12),
+    "basilisk_RKF78": (1e-9, 1e-10, 1e-11, 1e-12, 1e-13),
+    "basilisk_RK4": (0.005, 0.0025, 0.00125, 0.000625, 0.0003125, 0.00015625),
+}
+
+
+def peer_section(cfg: dict, quick: bool) -> dict:
+    """Basilisk, solve_ivp and the batch path on one trajectory at one accuracy (see above)."""
+    from dualspin.analysis import peer
+
+    if not peer.available():
+        return {"skipped": "Basilisk not installed (pip install 'dualspin[peer]')"}
+    case = load_case(ROOT / cfg["case"])
+    t_end = 10.0 if quick else cfg["peer"]["t_end"]
+    sample, target = cfg["peer"]["sample"], cfg["peer"]["target"]
+    t = time_grid(t_end, sample)
+    y0 = eom.initial_state(case)
+    p = eom.Params.of(case)
+    ref = solve_ivp(eom.rhs, (0.0, t_end), y0, method="DOP853", t_eval=t, rtol=1e-13,
+                    atol=1e-15, args=(p,)).y
+    rates = [0, 1, 2, 3, 5]
+
+    def scipy_run(rtol):
+        return solve_ivp(eom.rhs, (0.0, t_end), y0, method="DOP853", t_eval=t, rtol=rtol,
+                         atol=rtol / 100, args=(p,)).y
+
+    def batch_run(rtol):
+        return solve_batch(params_from_cases([case]), y0_from_cases([case]), t, rtol=rtol,
+                           atol=rtol / 100, threads=1).y[0]
+
+    def basilisk_run(method):
+        return lambda s: peer.run(case, t_end, sample, method, s).states.T
+
+    runners = {"solve_ivp": scipy_run, "batch": batch_run,
+               "basilisk_RKF78": basilisk_run("RKF78"), "basilisk_RK4": basilisk_run("RK4")}
+    batch_run(1e-8)  # compile outside the timing
+    out = {"case": case.name, "t_end_s": t_end, "sample_s": sample, "target_rad_s": target,
+           "codes": {}}
+    for name, runner in runners.items():
+        ladder = PEER_LADDERS[name][:4] if quick and name == "basilisk_RK4" else PEER_LADDERS[name]
+        tried = []
+        for setting in ladder:
+            y, tm = timed(lambda s=setting, run=runner: run(s))
+            err = float(np.abs(y[rates] - ref[rates]).max())
+            tried.append({"setting": setting, "wall_s": tm["best_s"], "cpu_s": tm["cpu_s"],
+                          "max_rate_error": err})
+            if err <= target:
+                break
+        met = tried[-1]["max_rate_error"] <= target
+        out["codes"][name] = {"ladder": tried, "reached_target": met,
+                              "setting": tried[-1]["setting"] if met else None,
+                              "wall_s": tried[-1]["wall_s"] if met else None}
+    walls = {k: v["wall_s"] for k, v in out["codes"].items()}
+    out["ratios"] = {
+        f"{b}_over_{f}": (walls[b] / walls[f] if walls[b] and walls[f] else None)
+        for b in ("basilisk_RKF78", "basilisk_RK4") for f in ("solve_ivp", "batch")
+    }
+    return out
+
+
 def snakemake_section() -> dict:
     """Latest run's wall time (.snakemake/log) and the slowest rules (benchmark: TSVs)."""
     out: dict = {}
@@ -449,6 +516,7 @@ def main(argv=None) -> int:
                                            (21,) if args.quick else (21, 51), cfg)
     bench["kbm"] = kbm_section((21, 51) if args.quick else (21, 51, 101, 201),
                                51 if args.quick else 201, args.kbm_variant)
+    bench["peer"] = peer_section(cfg, args.quick)
     bench["snakemake"] = snakemake_section()
     kbm_rate = bench["kbm"]["points_per_s"]
     bench["goals"] = {

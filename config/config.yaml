@@ -57,6 +57,14 @@ pointing:
   map_tau_end: 200.0                        # peak nutation over the (k1, k2) map, from the KBM series
   map_dtau: 0.25
 
+peer:                                       # the same craft in Basilisk (extra `peer`)
+  enabled: auto                             # auto: run when Basilisk is installed
+  t_end: 120.0                              # s per compared run
+  sample: 0.5                               # s between compared samples
+  method: RKF78                             # RK4 needs steps ~1.6e-4 s for 1e-8 rad/s: minutes
+  ladder: [1.0e-9, 1.0e-10, 1.0e-11, 1.0e-12, 1.0e-13]   # RKF78 relative tolerances
+  target: 1.0e-8                            # rad/s, agreement in the rates
+
 figures:                                    # which map the paper's Figs 3-4 are drawn from
   shape_model: box                          # Eq 62's homogeneous tip: reproduces Fig 4's minimum
   variant: derived                          # the consistent KBM solution (Fig 4 overlays the others)

@@ -40,3 +40,9 @@ pointing:
   boresight: [1.0, 0.0, 0.0]
   map_tau_end: 40.0
   map_dtau: 0.5
+peer:
+  t_end: 10.0
+  sample: 0.5
+  method: RK4
+  ladder: [0.01, 0.005, 0.0025]
+  target: 1.0e-4

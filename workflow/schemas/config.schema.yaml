@@ -126,6 +126,37 @@ properties:
     required: [dtau]
     properties:
       dtau: {type: number, exclusiveMinimum: 0}
+  peer:
+    type: object
+    additionalProperties: false
+    description: >-
+      The same craft in Basilisk (optional extra `peer`), compared with the full equations.
+    default: {}
+    properties:
+      enabled:
+        description: run the peer check (auto = when Basilisk is installed)
+        enum: [auto, true, false]
+        default: auto
+      t_end: {type: number, exclusiveMinimum: 0, default: 120.0,
+              description: "s, length of each compared run"}
+      sample: {type: number, exclusiveMinimum: 0, default: 0.5,
+               description: "s, spacing of the compared samples"}
+      method:
+        description: >-
+          Basilisk integrator: RKF78 (adaptive, ladder of relative tolerances) or RK4 (fixed
+          step, ladder of steps in s)
+        enum: [RK4, RKF78]
+        default: RKF78
+      ladder:
+        description: >-
+          Basilisk settings from coarse to fine; refinement stops when two successive runs
+          differ by less than `target` in every rate
+        type: array
+        minItems: 2
+        items: {type: number, exclusiveMinimum: 0}
+        default: [1.0e-9, 1.0e-10, 1.0e-11, 1.0e-12, 1.0e-13]
+      target: {type: number, exclusiveMinimum: 0, default: 1.0e-8,
+               description: "rad/s, agreement target in the rates"}
   figures:
     type: object
     additionalProperties: false

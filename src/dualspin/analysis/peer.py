@@ -1,0 +1,296 @@
+"""The same craft built in Basilisk (AVS Lab), integrated and compared with dualspin's equations.
+
+Mapping (checked numerically, not assumed: at t = 0 the two codes' |H| and T + V agree to
+round-off, and a flipped hinge axis makes the comparison fail, see the tests):
+
+* platform = Basilisk hub: inertia diag(A - Ix, A - Iy, C - Iz) about its mass centre, which
+  is the frame origin B. dualspin's A and C include the undeformed tip but not the rotor's
+  axial inertia (Eq 4), so the hub carries everything except the tip's own rotational inertia
+  and the rotor's axial inertia; ``omega_BN_B`` is the platform rate (omega_x, omega_y, omega_z).
+* rotor = ``spinningBodyOneDOF`` about z, massless, inertia diag(0, 0, I_r); its ``theta_dot``
+  is the rate relative to the hub, i.e. omega_s.
+* tip = ``spinningBodyOneDOF`` about y at B with its mass centre on the hinge axis, inertia
+  diag(Ix, Iy, Iz), spring ``k`` = K_y and damper ``c`` = c_y; ``theta`` = alpha (a right-handed
+  rotation of the tip frame about +y, which gives J's off-diagonal -D sin(alpha) cos(alpha)).
+  With the mass centre on the axis through the system's mass centre the tip's mass and the
+  beam length do not enter the rotation, as in Eq 4.
+* the rotor torque T~ of Eq 10 is the motor torque on the rotor hinge.
+
+Basilisk is an optional dependency (``pip install dualspin[peer]``); importing this module
+without it works, running a case raises :class:`PeerUnavailable`.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from dualspin.errors import DualspinError, ParameterError
+from dualspin.model import eom
+from dualspin.model.integrate import Integrator, integrate_state
+from dualspin.model.parameters import Case
+
+STATE = ("omega_x", "omega_y", "omega_z", "omega_s", "alpha", "alpha_dot")
+RATES = ("omega_x", "omega_y", "omega_z", "omega_s", "alpha_dot")
+METHODS = ("RK4", "RKF78")
+HUB_MASS = 500.0  # kg; any positive value: with every mass centre at B it does not enter
+TIP_MASS = 20.0  # kg; likewise
+
+
+class PeerUnavailable(DualspinError):
+    """Basilisk is not installed."""
+
+
+def available() -> bool:
+    """Whether Basilisk can be imported."""
+    return importlib.util.find_spec("Basilisk") is not None
+
+
+@dataclass(frozen=True)
+class PeerRun:
+    """One Basilisk run: states on the sample grid, its invariants and its wall time."""
+
+    t: np.ndarray
+    states: np.ndarray  # (n, 6), columns STATE
+    H_norm: np.ndarray  # |totRotAngMomPntC_N|
+    energy: np.ndarray  # totRotEnergy
+    wall: float  # s, ExecuteSimulation only
+    setting: float  # RK4 step [s] or RKF78 relative tolerance
+
+
+def _torque_schedule(case: Case) -> list[tuple[float, float]]:
+    """(start time, rotor torque) segments of the case's rotor torque."""
+    until = getattr(case, "rotor_torque_until", None)
+    if until is None or not np.isfinite(until):
+        return [(0.0, case.rotor_torque)]
+    return [(0.0, case.rotor_torque), (float(until), 0.0)]
+
+
+def run(
+    case: Case,
+    t_end: float,
+    sample: float,
+    method: str = "RK4",
+    setting: float = 1e-3,
+    flip_tip_axis: bool = False,
+) -> PeerRun:
+    """Integrate the case in Basilisk over [0, t_end], sampled every ``sample`` seconds.
+
+    ``method`` RK4 (fixed step ``setting`` seconds) or RKF78 (adaptive, relative tolerance
+    ``setting``, absolute ``setting``/100, task step ``sample``). ``flip_tip_axis`` builds the
+    tip hinge about -y: a deliberately wrong convention the comparison must reject.
+    """
+    if not available():
+        raise PeerUnavailable("Basilisk is not installed (pip install 'dualspin[peer]')")
+    if method not in METHODS:
+        raise ParameterError("peer.method", f"must be one of {METHODS}, got {method!r}")
+    from Basilisk.architecture import messaging
+    from Basilisk.simulation import spacecraft, spinningBodyOneDOFStateEffector, svIntegrators
+    from Basilisk.utilities import SimulationBaseClass, macros
+
+    step = setting if method == "RK4" else sample
+    n_sample = round(sample / step)
+    if method == "RK4" and abs(n_sample * step - sample) > 1e-12 * sample:
+        raise ParameterError("peer.rk4_dt", f"{step} must divide the sample step {sample}")
+    sim = SimulationBaseClass.SimBaseClass()
+    proc = sim.CreateNewProcess("dynamics")
+    proc.addTask(sim.CreateNewTask("task", macros.sec2nano(step)))
+
+    sc = spacecraft.Spacecraft()
+    sc.ModelTag = "platform"
+    sc.hub.mHub = HUB_MASS
+    sc.hub.r_BcB_B = [[0.0], [0.0], [0.0]]
+    sc.hub.IHubPntBc_B = np.diag([case.A - case.Ix, case.A - case.Iy, case.C - case.Iz]).tolist()
+    sc.hub.omega_BN_BInit = [[float(v)] for v in case.omega0]
+
+    def hinge(tag, mass, inertia, axis, theta, theta_dot, k, c):
+        body = spinningBodyOneDOFStateEffector.SpinningBodyOneDOFStateEffector()
+        body.ModelTag = tag
+        body.mass = mass
+        body.IPntSc_S = np.diag(inertia).tolist()
+        body.dcm_S0B = np.eye(3).tolist()
+        body.r_ScS_S = [[0.0], [0.0], [0.0]]
+        body.r_SB_B = [[0.0], [0.0], [0.0]]
+        body.sHat_S = [[float(v)] for v in axis]
+        body.thetaInit, body.thetaDotInit, body.k, body.c = theta, theta_dot, k, c
+        sc.addStateEffector(body)
+        sim.AddModelToTask("task", body)
+        return body
+
+    rotor = hinge("rotor", 0.0, [0.0, 0.0, case.I_r], (0, 0, 1), 0.0, case.omega_s0, 0.0, 0.0)
+    tip = hinge(
+        "tip",
+        TIP_MASS,
+        [case.Ix, case.Iy, case.Iz],
+        (0, -1.0 if flip_tip_axis else 1.0, 0),
+        case.alpha0,
+        case.alpha_dot0,
+        case.K_y,
+        getattr(case, "c_y", 0.0),
+    )
+    torque_payload = messaging.ArrayMotorTorqueMsgPayload()
+    torque_payload.motorTorque = [case.rotor_torque]
+    torque_msg = messaging.ArrayMotorTorqueMsg().write(torque_payload)
+    rotor.motorTorqueInMsg.subscribeTo(torque_msg)
+    if method == "RKF78":
+        integ = svIntegrators.svIntegratorRKF78(sc)
+        integ.relTol, integ.absTol = setting, setting * 1e-2
+        sc.setIntegrator(integ)
+    sim.AddModelToTask("task", sc)
+    rate = macros.sec2nano(sample)
+    logs = (
+        sc.scStateOutMsg.recorder(rate),
+        rotor.spinningBodyOutMsg.recorder(rate),
+        tip.spinningBodyOutMsg.recorder(rate),
+        sc.logger(["totRotAngMomPntC_N", "totRotEnergy"], rate),
+    )
+    for log in logs:
+        sim.AddModelToTask("task", log)
+    sim.InitializeSimulation()
+    wall = 0.0
+    schedule = _torque_schedule(case) + [(t_end, 0.0)]
+    for (start, torque), (stop, _) in zip(schedule[:-1], schedule[1:], strict=True):
+        if stop <= start:
+            continue
+        torque_payload.motorTorque = [torque]
+        torque_msg.write(torque_payload, macros.sec2nano(start))
+        sim.ConfigureStopTime(macros.sec2nano(min(stop, t_end)))
+        t0 = time.perf_counter()
+        sim.ExecuteSimulation()
+        wall += time.perf_counter() - t0
+    sc_log, rotor_log, tip_log, inv = logs
+    states = np.column_stack(
+        [
+            np.asarray(sc_log.omega_BN_B),
+            rotor_log.thetaDot,
+            tip_log.theta,
+            tip_log.thetaDot,
+        ]
+    )
+    t = np.asarray(sc_log.times(), dtype=float) * 1e-9
+    return PeerRun(
+        t=t,
+        states=states,
+        H_norm=np.linalg.norm(np.asarray(inv.totRotAngMomPntC_N), axis=1),
+        energy=np.asarray(inv.totRotEnergy, dtype=float),
+        wall=wall,
+        setting=setting,
+    )
+
+
+def convergence(
+    case: Case, t_end: float, sample: float, method: str, ladder, target: float
+) -> tuple[list[dict], PeerRun]:
+    """Refine Basilisk's step (RK4) or tolerance (RKF78) along ``ladder`` until two successive
+    runs differ by less than ``target`` in every rate (rad/s); returns the table and the last run.
+    """
+    rows, prev, last = [], None, None
+    for setting in ladder:
+        last = run(case, t_end, sample, method, float(setting))
+        row = {"setting": float(setting), "wall_s": last.wall, "max_rate_change": None}
+        if prev is not None:
+            row["max_rate_change"] = float(np.abs(_rates(last.states) - _rates(prev.states)).max())
+        rows.append(row)
+        if row["max_rate_change"] is not None and row["max_rate_change"] < target:
+            break
+        prev = last
+    return rows, last
+
+
+def _rates(states: np.ndarray) -> np.ndarray:
+    return states[:, [STATE.index(c) for c in RATES]]
+
+
+def compare(case: Case, peer: PeerRun, integrator: Integrator) -> tuple[pd.DataFrame, dict]:
+    """dualspin (solve_ivp at ``integrator``) against a Basilisk run on the same samples.
+
+    Returns the difference table (t, and per state ``d_<state>`` = Basilisk - dualspin, SI)
+    and a summary: max |difference| per state, the max over the rates, both codes' relative
+    drifts of |H| and T + V, and the t = 0 mismatch of |H| and T + V (the mapping check).
+    """
+    y = integrate_state(case, peer.t, integrator)
+    ref = y[:6].T
+    diff = peer.states - ref
+    table = pd.DataFrame({"t": peer.t, **{f"d_{c}": diff[:, i] for i, c in enumerate(STATE)}})
+    p = eom.Params.of(case)
+    H = np.linalg.norm(eom.angular_momentum(y, p), axis=0)
+    E = eom.energy(y, p)
+    summary = {
+        "max_abs": {c: float(np.abs(diff[:, i]).max()) for i, c in enumerate(STATE)},
+        "max_rate_diff": float(np.abs(_rates(diff)).max()),
+        "drift": {
+            "basilisk": {"H_norm": _drift(peer.H_norm), "energy": _drift(peer.energy)},
+            "dualspin": {"H_norm": _drift(H), "energy": _drift(E)},
+        },
+        "initial_mismatch": {
+            "H_norm": float(abs(peer.H_norm[0] - H[0]) / H[0]),
+            "energy": float(abs(peer.energy[0] - E[0]) / E[0]),
+        },
+    }
+    return table, summary
+
+
+def _drift(x: np.ndarray) -> float:
+    return float(np.abs(x - x[0]).max() / abs(x[0]))
+
+
+def verdict(max_rate_diff: float, peer_error: float, own_error: float, target: float) -> str:
+    """Agreement verdict of the two codes in the rates (rad/s).
+
+    ``peer_error``: Basilisk's last refinement change (an upper bound of its error for a
+    converging method), ``own_error``: dualspin's change when its tolerances are tightened 100x.
+    "reproduced" when the difference is within ``target`` and both codes are converged below it;
+    "differs" when the difference exceeds ``target`` and is resolved, i.e. larger than three
+    times both codes' errors together; otherwise the runs cannot decide: "inconclusive".
+    """
+    values = (max_rate_diff, peer_error, own_error, target)
+    if not all(isinstance(v, int | float) and np.isfinite(v) for v in values):
+        return "inconclusive"
+    if max_rate_diff <= target and peer_error < target and own_error < target:
+        return "reproduced"
+    if max_rate_diff > target and max_rate_diff > 3.0 * (peer_error + own_error):
+        return "differs"
+    return "inconclusive"
+
+
+def own_error(case: Case, t: np.ndarray, integrator: Integrator) -> float:
+    """Max rate change of dualspin's solution when rtol and atol are tightened 100x."""
+    fine = Integrator(integrator.method, integrator.rtol / 100, integrator.atol / 100)
+    y1 = integrate_state(case, t, integrator)[:6].T
+    y2 = integrate_state(case, t, fine)[:6].T
+    return float(np.abs(_rates(y1) - _rates(y2)).max())
+
+
+def study(case: Case, settings: dict, integrator: Integrator) -> tuple[pd.DataFrame, dict]:
+    """The whole peer comparison of one case: Basilisk's convergence ladder, the difference to
+    dualspin on the finest converged run, both codes' invariants and the verdict.
+
+    ``settings``: ``t_end`` and ``sample`` [s], ``method`` (RK4 or RKF78), ``ladder`` (RK4
+    steps in s or RKF78 tolerances, coarse to fine) and ``target`` [rad/s].
+    """
+    rows, last = convergence(
+        case, settings["t_end"], settings["sample"], settings["method"], settings["ladder"],
+        settings["target"],
+    )
+    table, summary = compare(case, last, integrator)
+    peer_err = rows[-1]["max_rate_change"] if len(rows) > 1 else None
+    own = own_error(case, last.t, integrator)
+    summary.update(
+        case=case.name,
+        method=settings["method"],
+        setting=last.setting,
+        target=settings["target"],
+        convergence=rows,
+        peer_error=peer_err,
+        own_error=own,
+        basilisk_wall_s=last.wall,
+        verdict=verdict(
+            summary["max_rate_diff"], np.inf if peer_err is None else peer_err, own,
+            settings["target"],
+        ),
+    )
+    return table, summary

@@ -1,0 +1,65 @@
+# The same craft in Basilisk (optional extra `peer`): state differences, convergence, verdicts.
+import importlib.util
+
+PEER = config["peer"]
+if PEER["enabled"] == "auto":
+    PEER_ON = importlib.util.find_spec("Basilisk") is not None
+    if not PEER_ON:
+        print(
+            "dualspin: Basilisk peer check skipped: Basilisk is not installed "
+            "(pip install 'dualspin[peer]')",
+            file=sys.stderr,
+        )
+else:
+    PEER_ON = bool(PEER["enabled"])
+
+
+rule peer_case:
+    input:
+        case=lambda w: VALIDATION_CASES[w.case],
+    output:
+        table="results/peer/{case}_diff.parquet",
+        summary="results/peer/{case}.json",
+    log:
+        "logs/peer_case/{case}.log",
+    benchmark:
+        "benchmarks/peer_case/{case}.tsv"
+    conda:
+        "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=15,
+    params:
+        peer={k: PEER[k] for k in ("t_end", "sample", "method", "ladder", "target")},
+        integrator=config["integrator"],
+        code=PKG_DIGEST,
+    script:
+        "../scripts/peer_case.py"
+
+
+rule fig_peer:
+    input:
+        tables=expand("results/peer/{case}_diff.parquet", case=VALIDATION_CASES),
+        summaries=expand("results/peer/{case}.json", case=VALIDATION_CASES),
+        style=STYLE,
+    output:
+        pdf="results/figures/fig_peer.pdf",
+        png=report(
+            "results/figures/fig_peer.png",
+            caption="../report/fig_peer.rst",
+            category="Beyond the paper",
+        ),
+        info="results/figures/fig_peer.json",
+    log:
+        "logs/figures/fig_peer.log",
+    conda:
+        "../envs/pipeline.yaml"
+    params:
+        code=PKG_DIGEST,
+    script:
+        "../scripts/peer_figure.py"
+
+
+if PEER_ON:
+    ALL_OUTPUTS += ["results/figures/fig_peer.png"]
