@@ -44,5 +44,5 @@ peer:
   t_end: 10.0
   sample: 0.5
   method: RK4
-  ladder: [0.01, 0.005, 0.0025]
+  ladder: [0.01, 0.005, 0.0025, 0.00125]
   target: 1.0e-4

@@ -7,6 +7,7 @@ assert on the values in its outputs, on incremental behaviour and on bad configs
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import json
 import shutil
 import subprocess
@@ -147,6 +148,22 @@ def test_figures_and_recordings(run):
     assert float(props["map_point"]["k2"]) == -0.25
     _, wx = read_scalar_series(point, "/omega_bar/x/kbm_derived")
     assert len(wx) == 81  # tau in [0, 40] at dtau 0.5
+
+
+@pytest.mark.skipif(
+    importlib.util.find_spec("Basilisk") is None,
+    reason="Basilisk not installed (pip install 'dualspin[peer]'): the peer rules are skipped",
+)
+def test_peer_outputs(run):
+    """The pipeline builds each validation case in Basilisk and compares it (short runs)."""
+    for case in ("paper_eq63", "far_box"):
+        s = json.loads((run / f"results/peer/{case}.json").read_text())
+        assert s["initial_mismatch"]["H_norm"] < 1e-14
+        assert s["verdict"] == "reproduced", s
+        assert s["max_rate_diff"] <= s["target"]
+        diff = pd.read_parquet(run / f"results/peer/{case}_diff.parquet")
+        assert np.abs(diff["d_omega_x"]).max() == pytest.approx(s["max_abs"]["omega_x"])
+    assert (run / "results/figures/fig_peer.png").stat().st_size > 10_000
 
 
 def test_report(run):
