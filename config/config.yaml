@@ -61,7 +61,7 @@ peer:                                       # the same craft in Basilisk (extra 
   enabled: auto                             # auto: run when Basilisk is installed
   t_end: 120.0                              # s per compared run
   sample: 0.5                               # s between compared samples
-  method: RKF78                             # RK4 needs steps ~1.6e-4 s for 1e-8 rad/s: minutes
+  method: RKF78                             # RK4 needs steps ~3e-4 s for 1e-8 rad/s: minutes
   ladder: [1.0e-9, 1.0e-10, 1.0e-11, 1.0e-12, 1.0e-13]   # RKF78 relative tolerances
   target: 1.0e-8                            # rad/s, agreement in the rates
 
