@@ -20,6 +20,7 @@ include: "workflow/rules/peer.smk"
 include: "workflow/rules/rrd.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/targets.smk"
 
 
 rule all:

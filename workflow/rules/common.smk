@@ -82,3 +82,18 @@ def figure_digest(*names, module="src/dualspin/output/figures.py"):
 
 wildcard_constraints:
     case="[A-Za-z0-9_.-]+",
+
+
+# The pipeline's stages by output directory (group targets in targets.smk).
+STAGE_DIRS = {
+    "audit": ("results/derivation/",),
+    "maps": ("results/sweep/", "results/pointing/"),
+    "validation": ("results/validation/",),
+    "figures": ("paper_figures/", "results/figures/"),
+    "recordings": ("results/rerun/",),
+    "report": ("results/report.",),
+}
+
+
+def stage_outputs(stage):
+    return [p for p in ALL_OUTPUTS if p.startswith(STAGE_DIRS[stage])]

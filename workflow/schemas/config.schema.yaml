@@ -1,5 +1,8 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
-description: dualspin reproduction config (science parameters only)
+description: >-
+  dualspin reproduction config (science parameters only; threads, memory and runtime are
+  declared by the rules, executors by the profiles). config/config.yaml is the full run,
+  config/test.yaml the tiny run merged over it by the tests and CI.
 type: object
 additionalProperties: false
 $defs:
@@ -8,9 +11,20 @@ $defs:
     additionalProperties: false
     required: [min, max, n]
     properties:
-      min: {type: number, exclusiveMinimum: -1, exclusiveMaximum: 1}
-      max: {type: number, exclusiveMinimum: -1, exclusiveMaximum: 1}
-      n: {type: integer, minimum: 1, description: number of grid points (>= 1)}
+      min:
+        description: first grid value (a shape parameter, strictly between -1 and 1)
+        type: number
+        exclusiveMinimum: -1
+        exclusiveMaximum: 1
+      max:
+        description: last grid value (> min when n > 1, strictly between -1 and 1)
+        type: number
+        exclusiveMinimum: -1
+        exclusiveMaximum: 1
+      n:
+        description: number of evenly spaced grid points from min to max (>= 1)
+        type: integer
+        minimum: 1
   method:
     type: string
     enum: [DOP853, RK45, Radau, LSODA, BDF]
@@ -24,55 +38,108 @@ $defs:
 required: [case, validation_cases, integrator, derivation, sweep, numerical_map, validation,
            paper_case, epsilon_study, pointing, figures, recording]
 properties:
-  case: {type: string, pattern: "\\.ya?ml$"}
+  case:
+    description: >-
+      case file (config/cases/*.yaml) of the spacecraft every stage runs on; the paper's is
+      Eq 62 with the Eq 63 tip inertias
+    type: string
+    pattern: "\\.ya?ml$"
   validation_cases:
+    description: >-
+      case files of the integrator validation and of the long-window comparisons and
+      recordings; the first entry must be `case`
     type: array
     minItems: 1
     items: {type: string, pattern: "\\.ya?ml$"}
   integrator:
+    description: the integration of the full equations (Eqs 7-11) used by every later stage
     type: object
     additionalProperties: false
     required: [method, rtol, atol]
     properties:
-      method: {$ref: "#/$defs/method"}
-      rtol: {$ref: "#/$defs/tol"}
-      atol: {$ref: "#/$defs/tol"}
+      method:
+        description: scipy solve_ivp method
+        $ref: "#/$defs/method"
+      rtol:
+        description: relative tolerance
+        $ref: "#/$defs/tol"
+      atol:
+        description: absolute tolerance
+        $ref: "#/$defs/tol"
   derivation:
+    description: the symbolic audit of the printed equations against the re-derived ones
     type: object
     additionalProperties: false
     required: [printed_eom_t_end]
     properties:
-      printed_eom_t_end: {type: number, exclusiveMinimum: 0}
+      printed_eom_t_end:
+        description: >-
+          length in seconds of the runs of the printed and the derived Eqs 7-11 whose
+          invariant drift is the evidence for the printed equations' misprints
+        type: number
+        exclusiveMinimum: 0
   sweep:
+    description: Figs 3-4, the closed-form (KBM) perturbation map over the tip shape (Eq 61)
     type: object
     additionalProperties: false
     required: [k1, k2, shape_models, variants, mass, density, cut_k2]
     properties:
-      k1: {$ref: "#/$defs/axis"}
-      k2: {$ref: "#/$defs/axis"}
-      cut_k2: {$ref: "#/$defs/axis"}
+      k1:
+        description: grid of the tip shape parameter k1 of Eq 61
+        $ref: "#/$defs/axis"
+      k2:
+        description: grid of the tip shape parameter k2 of Eq 61
+        $ref: "#/$defs/axis"
+      cut_k2:
+        description: grid of k2 on the line k1 = 0 (Fig 4), finer than the map
+        $ref: "#/$defs/axis"
       shape_models:
+        description: tip bodies that turn (k1, k2) into tip inertias; one map per model
         type: array
         minItems: 1
         uniqueItems: true
         items: {$ref: "#/$defs/shape_model"}
       variants:
+        description: >-
+          closed-form solutions mapped: the paper's printed KBM, the re-derived one, and the
+          improved one
         type: array
         minItems: 1
         uniqueItems: true
         items: {type: string, enum: [printed, derived, improved]}
-      mass: {type: number, exclusiveMinimum: 0}
-      density: {type: number, exclusiveMinimum: 0}
+      mass:
+        description: tip mass m2 in kg (Eq 62)
+        type: number
+        exclusiveMinimum: 0
+      density:
+        description: tip density rho in kg/m^3 (Eq 62)
+        type: number
+        exclusiveMinimum: 0
   numerical_map:
+    description: >-
+      where the closed form holds: the full equations integrated on a coarser (k1, k2) grid
+      and compared with every closed-form variant
     type: object
     additionalProperties: false
     required: [k1, k2, shape_model, tau_end, dtau]
     properties:
-      k1: {$ref: "#/$defs/axis"}
-      k2: {$ref: "#/$defs/axis"}
-      shape_model: {$ref: "#/$defs/shape_model"}
-      tau_end: {type: number, exclusiveMinimum: 0}
-      dtau: {type: number, exclusiveMinimum: 0}
+      k1:
+        description: grid of k1 (one full-equation run per grid point)
+        $ref: "#/$defs/axis"
+      k2:
+        description: grid of k2
+        $ref: "#/$defs/axis"
+      shape_model:
+        description: tip body of the map (must be one of sweep.shape_models)
+        $ref: "#/$defs/shape_model"
+      tau_end:
+        description: nondimensional time span of each run (tau of Eq 14)
+        type: number
+        exclusiveMinimum: 0
+      dtau:
+        description: sample step in tau at which runs and closed forms are compared
+        type: number
+        exclusiveMinimum: 0
       record_points:
         description: (k1, k2) points of the map that also get a Rerun recording (off when empty)
         type: array
@@ -83,49 +150,110 @@ properties:
           maxItems: 2
           items: {type: number, exclusiveMinimum: -1, exclusiveMaximum: 1}
   validation:
+    description: >-
+      integrator validation: each method at each rtol against a tighter DOP853 reference, and
+      the drift of |H| and T + V; a failed check stops the pipeline
     type: object
     additionalProperties: false
     required: [methods, rtols, t_end, dt, drift_bound, agreement_factor]
     properties:
-      methods: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/method"}}
-      rtols: {type: array, minItems: 2, items: {$ref: "#/$defs/tol"}}
-      t_end: {type: number, exclusiveMinimum: 0}
-      dt: {type: number, exclusiveMinimum: 0}
-      drift_bound: {$ref: "#/$defs/tol"}
-      agreement_factor: {type: number, minimum: 1}
+      methods:
+        description: scipy solve_ivp methods validated
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {$ref: "#/$defs/method"}
+      rtols:
+        description: relative tolerances each method runs at (at least two, for convergence)
+        type: array
+        minItems: 2
+        items: {$ref: "#/$defs/tol"}
+      t_end:
+        description: length in seconds of each validation run
+        type: number
+        exclusiveMinimum: 0
+      dt:
+        description: sample step in seconds at which runs are compared with the reference
+        type: number
+        exclusiveMinimum: 0
+      drift_bound:
+        description: largest relative drift of |H| and T + V allowed at the tightest rtol
+        $ref: "#/$defs/tol"
+      agreement_factor:
+        description: >-
+          a run passes if |run - reference| / amplitude <= agreement_factor * rtol (the global
+          error of a local tolerance grows with the cycles run)
+        type: number
+        minimum: 1
   paper_case:
+    description: Figs 5-8, the closed form against the full equations for the validation cases
     type: object
     additionalProperties: false
     required: [figure_tau_end, long_tau_end, dtau]
     properties:
-      figure_tau_end: {type: number, exclusiveMinimum: 0}
-      long_tau_end: {type: number, exclusiveMinimum: 0}
-      dtau: {type: number, exclusiveMinimum: 0}
+      figure_tau_end:
+        description: tau span of Figs 5-8
+        type: number
+        exclusiveMinimum: 0
+      long_tau_end:
+        description: tau span of the long window (fit metrics, phase drift, recordings)
+        type: number
+        exclusiveMinimum: 0
+      dtau:
+        description: sample step in tau of both windows
+        type: number
+        exclusiveMinimum: 0
   epsilon_study:
+    description: >-
+      order of accuracy of the closed form: its error against the full equations as epsilon
+      shrinks with the barred quantities held fixed
     type: object
     additionalProperties: false
     required: [epsilons, tau_window, dtau]
     properties:
       epsilons:
+        description: small parameters epsilon of Eq 14 run (at least two, below 0.2)
         type: array
         minItems: 2
         items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.2}
-      tau_window: {type: number, exclusiveMinimum: 0}
-      dtau: {type: number, exclusiveMinimum: 0}
+      tau_window:
+        description: tau span over which each error is measured
+        type: number
+        exclusiveMinimum: 0
+      dtau:
+        description: sample step in tau of the error measurement
+        type: number
+        exclusiveMinimum: 0
   pointing:
+    description: pointing accuracy beyond the paper (nutation of a payload boresight)
     type: object
     additionalProperties: false
     required: [boresight, map_tau_end, map_dtau]
     properties:
-      boresight: {type: array, minItems: 3, maxItems: 3, items: {type: number}}
-      map_tau_end: {type: number, exclusiveMinimum: 0}
-      map_dtau: {type: number, exclusiveMinimum: 0}
+      boresight:
+        description: payload boresight direction in platform axes (x, y, z)
+        type: array
+        minItems: 3
+        maxItems: 3
+        items: {type: number}
+      map_tau_end:
+        description: tau span over which the peak nutation of each map point is taken
+        type: number
+        exclusiveMinimum: 0
+      map_dtau:
+        description: sample step in tau of the peak nutation map
+        type: number
+        exclusiveMinimum: 0
   recording:
+    description: Rerun recordings of the validation cases on the long window
     type: object
     additionalProperties: false
     required: [dtau]
     properties:
-      dtau: {type: number, exclusiveMinimum: 0}
+      dtau:
+        description: sample step in tau of the recordings (a whole multiple of paper_case.dtau)
+        type: number
+        exclusiveMinimum: 0
   peer:
     type: object
     additionalProperties: false
@@ -158,9 +286,15 @@ properties:
       target: {type: number, exclusiveMinimum: 0, default: 1.0e-8,
                description: "rad/s, agreement target in the rates"}
   figures:
+    description: which map the paper's Figs 3-4 are drawn from
     type: object
     additionalProperties: false
     required: [shape_model, variant]
     properties:
-      shape_model: {$ref: "#/$defs/shape_model"}
-      variant: {type: string, enum: [printed, derived, improved]}
+      shape_model:
+        description: tip body of Figs 3-4 (must be one of sweep.shape_models)
+        $ref: "#/$defs/shape_model"
+      variant:
+        description: closed-form solution drawn in Fig 3 (Fig 4 overlays the others)
+        type: string
+        enum: [printed, derived, improved]
