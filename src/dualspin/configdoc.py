@@ -47,7 +47,7 @@ def allowed(schema: dict, node: dict) -> str:
         return f"{name} (see below)"
     node = resolve(schema, node)
     if "enum" in node:
-        return " \\| ".join(f"`{v}`" for v in node["enum"])
+        return " \\| ".join(f"`{yaml.safe_dump(v).splitlines()[0]}`" for v in node["enum"])
     kind = node.get("type", "")
     if kind == "array":
         items = allowed(schema, node.get("items", {}))
