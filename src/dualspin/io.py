@@ -20,20 +20,61 @@ os.umask(_UMASK)
 
 
 @contextlib.contextmanager
+def atomic_paths(*paths: str | Path) -> Iterator[tuple[Path, ...]]:
+    """Yield temporary paths beside ``paths``; rename all of them onto ``paths`` only when
+    the block succeeds, so the outputs of one command appear together or not at all.
+
+    On any exception (KeyboardInterrupt included) every temporary ``.part`` file is
+    removed and no target is touched.
+    """
+    targets = [Path(p) for p in paths]
+    tmps: list[Path] = []
+    try:
+        for path in targets:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+            os.close(fd)
+            tmps.append(Path(tmp))
+        yield tuple(tmps)
+        for tmp in tmps:
+            os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the usual permissions
+        for tmp, path in zip(tmps, targets, strict=True):
+            os.replace(tmp, path)
+    finally:
+        for tmp in tmps:
+            tmp.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; rename it onto ``path`` only on success."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
-    os.close(fd)
-    tmp = Path(tmp)
-    try:
+    with atomic_paths(path) as (tmp,):
         yield tmp
-        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the usual permissions
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+
+
+def check_output_path(path: str | Path, key: str, suffixes: tuple[str, ...]) -> Path:
+    """An output path that can be written: allowed suffix, not a directory, and a parent
+    directory that exists (or can be made) and accepts new files. Checked before any work,
+    so a long run is never lost to an unwritable target; ``key`` names the flag."""
+    path = Path(path)
+    if path.suffix not in suffixes:
+        raise ParameterError(key, f"{path}: suffix must be one of {suffixes}")
+    if path.is_dir():
+        raise ParameterError(key, f"{path} is a directory")
+    if path.exists() and not path.is_file():
+        raise ParameterError(key, f"{path} exists and is not a regular file")
+    parent = path.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ParameterError(key, f"{path}: {parent} is not a directory")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=parent)
+    except OSError as exc:
+        raise ParameterError(key, f"{path}: cannot write in {parent}: {exc.strerror}") from None
+    os.close(fd)
+    os.unlink(probe)
+    return path
 
 
 def check_table_suffix(path: str | Path, key: str = "--out") -> Path:
@@ -43,14 +84,20 @@ def check_table_suffix(path: str | Path, key: str = "--out") -> Path:
     return path
 
 
+def save_table(df: pd.DataFrame, tmp: str | Path, suffix: str) -> None:
+    """Write CSV or Parquet (chosen by ``suffix``) to ``tmp`` as it is, not atomically:
+    the writer inside :func:`write_table` or an :func:`atomic_paths` block."""
+    if suffix == ".csv":
+        df.to_csv(tmp, index=False, float_format="%.17g")
+    else:
+        df.to_parquet(tmp, index=False)
+
+
 def write_table(df: pd.DataFrame, path: str | Path, key: str = "--out") -> None:
     """Write CSV or Parquet by suffix, atomically; floats in CSV keep full precision."""
     path = check_table_suffix(path, key)
     with atomic_path(path) as tmp:
-        if path.suffix == ".csv":
-            df.to_csv(tmp, index=False, float_format="%.17g")
-        else:
-            df.to_parquet(tmp, index=False)
+        save_table(df, tmp, path.suffix)
 
 
 def read_table(path: str | Path) -> pd.DataFrame:

@@ -21,6 +21,7 @@ does not enter the equations of motion: the beam is massless and Eq 6 is exact).
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -33,6 +34,7 @@ _TOP = {"name", "spacecraft", "tip", "initial", "epsilon", "rotor_torque"}
 _SPACECRAFT = ("A", "C", "I_r", "K_y", "L")
 _SHAPE = {"k1", "k2", "mass", "density", "model"}
 _INITIAL = {"omega", "omega_s", "alpha", "alpha_dot"}
+EPSILON_RANGE = (1e-6, 1.0)  # accepted epsilon; any value in it gives the same physics
 
 
 def _number(value, key: str, positive: bool = False, nonneg: bool = False) -> float:
@@ -49,15 +51,32 @@ def _number(value, key: str, positive: bool = False, nonneg: bool = False) -> fl
 
 
 def _mapping(value, key: str, allowed: set[str], required: set[str]) -> dict:
+    """A mapping with only ``allowed`` and all ``required`` keys; ``key`` "" is the top level."""
     if not isinstance(value, dict):
-        raise ParameterError(key, f"must be a mapping, got {type(value).__name__}")
-    unknown = sorted(set(map(str, value)) - allowed)
+        what = "an empty document" if value is None else type(value).__name__
+        raise ParameterError(key or "case", f"must be a mapping of keys, got {what}")
+    prefix = f"{key}." if key else ""
+    unknown = sorted(map(str, set(value) - allowed))
     if unknown:
-        raise ParameterError(f"{key}.{unknown[0]}", f"unknown key (allowed: {sorted(allowed)})")
+        raise ParameterError(prefix + unknown[0], f"unknown key (allowed: {sorted(allowed)})")
     missing = sorted(required - set(value))
     if missing:
-        raise ParameterError(f"{key}.{missing[0]}", "missing required key")
+        raise ParameterError(prefix + missing[0], "missing required key")
     return value
+
+
+def _epsilon(value) -> float:
+    """epsilon of Eq 14, within :data:`EPSILON_RANGE`."""
+    eps = _number(value, "epsilon", positive=True)
+    lo, hi = EPSILON_RANGE
+    if not lo <= eps <= hi:
+        raise ParameterError(
+            "epsilon",
+            f"must be in [{lo:g}, {hi:g}], got {eps:g} (epsilon is a bookkeeping parameter of "
+            "Eq 14: physical results do not depend on it; the small parameter is the tip's "
+            "inertia over A, so choose epsilon near Iy/A)",
+        )
+    return eps
 
 
 def _vector3(value, key: str, positive: bool = False) -> tuple[float, float, float]:
@@ -102,7 +121,7 @@ class Case:
     @classmethod
     def from_dict(cls, data: dict, name: str = "case") -> Case:
         """Validate a parsed case mapping; raise :class:`ParameterError` naming the key."""
-        data = _mapping(data, "case", _TOP, {"spacecraft", "tip", "initial", "epsilon"})
+        data = _mapping(data, "", _TOP, {"spacecraft", "tip", "initial", "epsilon"})
         sc = _mapping(data["spacecraft"], "spacecraft", set(_SPACECRAFT), set(_SPACECRAFT))
         vals = {k: _number(sc[k], f"spacecraft.{k}", positive=True) for k in _SPACECRAFT}
         tip = _mapping(data["tip"], "tip", {"inertia", "shape"}, set())
@@ -134,9 +153,7 @@ class Case:
             )
             ix, iy, iz = (float(v) for v in tip_inertia(k1, k2, shape.mass, shape.density, model))
         ini = _mapping(data["initial"], "initial", _INITIAL, {"omega", "omega_s", "alpha"})
-        eps = _number(data["epsilon"], "epsilon", positive=True)
-        if eps >= 1.0:
-            raise ParameterError("epsilon", f"must be small compared with 1, got {eps}")
+        eps = _epsilon(data["epsilon"])
         case = cls(
             **vals,
             Ix=ix,
@@ -212,15 +229,70 @@ class Case:
         return out
 
 
+# YAML 1.2 floats: PyYAML's YAML 1.1 resolver reads 1e-2 and 1E3 (no dot) as strings
+_FLOAT_12 = re.compile(
+    r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$""",
+    re.X,
+)
+
+
+class CaseLoader(yaml.SafeLoader):
+    """SafeLoader reading YAML 1.2 floats (``1e-2``) and rejecting duplicate keys."""
+
+
+CaseLoader.yaml_implicit_resolvers = {
+    k: [(tag, rx) for tag, rx in v if tag != "tag:yaml.org,2002:float"]
+    for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+CaseLoader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_12, list("-+0123456789."))
+
+
+def _unique_mapping(loader, node, deep=False):
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                "while constructing a mapping", node.start_mark,
+                f"found duplicate key {key!r}", key_node.start_mark,
+            )
+        seen.add(key)
+    return loader.construct_mapping(node, deep=deep)
+
+
+CaseLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _unique_mapping)
+
+
+def parse_case_text(data: bytes, source: str) -> dict:
+    """Parse case YAML (UTF-8); errors name ``source:line:column`` in one line."""
+    if b"\0" in data:
+        raise ParameterError(source, "is a binary file, not a YAML case")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ParameterError(
+            source, f"is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})"
+        ) from None
+    try:
+        return yaml.load(text, Loader=CaseLoader)  # noqa: S506 (a SafeLoader subclass)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
+        context = f" ({exc.context})" if exc.context else ""
+        raise ParameterError(where, f"{exc.problem}{context}") from None
+    except yaml.YAMLError as exc:  # reader errors (control characters) carry no mark
+        raise ParameterError(source, " ".join(str(exc).split())) from None
+
+
 def load_case(path: str | Path) -> Case:
     """Read and validate a case YAML file."""
     path = Path(path)
     try:
-        text = path.read_text()
+        data = path.read_bytes()
     except OSError as exc:
-        raise ParameterError("case", f"cannot read {path}: {exc.strerror}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ParameterError("case", f"{path} is not valid YAML: {exc}") from None
-    return Case.from_dict(data, name=path.stem)
+        raise ParameterError(str(path), f"cannot read: {exc.strerror}") from None
+    return Case.from_dict(parse_case_text(data, str(path)), name=path.stem)

@@ -8,6 +8,7 @@ torque it is still the t = 0 value (a fixed time scale), no longer an invariant.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -142,3 +143,37 @@ def case_from_barred(
         epsilon=epsilon,
         name=name,
     )
+
+
+_DIVISORS = ("omega_z_prime", "Ix", "Iy", "Iz", "I_r", "C", "K_y", "gamma")  # must be != 0
+_SOURCES = {  # barred quantity of Eq 14 -> the case keys it is computed from
+    "omega_z_prime": "initial.omega_s, initial.omega[2], spacecraft.I_r, spacecraft.A",
+    "Ix": "tip, spacecraft.A, epsilon",
+    "Iy": "tip, spacecraft.A, epsilon",
+    "Iz": "tip, spacecraft.A, epsilon",
+    "I_r": "spacecraft.I_r, spacecraft.A",
+    "C": "spacecraft.C, spacecraft.A",
+    "K_y": "spacecraft.K_y, initial.omega_s, spacecraft.A, epsilon",
+    "gamma": "spacecraft.K_y, tip, initial.omega_s",
+    "wx": "initial.omega[0], initial.omega_s, epsilon",
+    "wy": "initial.omega[1], initial.omega_s, epsilon",
+    "wz": "initial.omega[2], initial.omega_s, epsilon",
+    "alpha_p": "initial.alpha_dot, initial.omega_s",
+}
+
+
+def require_finite(case: Case) -> None:
+    """Raise :class:`ParameterError` naming the case keys when an Eq 14 quantity is not a
+    finite number (nonzero where it divides): finite inputs can still overflow."""
+    try:
+        values = {**barred(case).as_dict(), **asdict(barred_initial(case))}
+    except (ZeroDivisionError, OverflowError):
+        values = dict.fromkeys(_SOURCES, math.inf)
+    for name, keys in _SOURCES.items():
+        v = values[name]
+        if not math.isfinite(v) or (name in _DIVISORS and v == 0):
+            raise ParameterError(
+                keys.split(",")[0],
+                f"gives {name} = {v:g} in Eq 14, not a finite nonzero number (computed from "
+                f"{keys}): magnitudes out of floating-point range",
+            )

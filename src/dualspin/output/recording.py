@@ -55,6 +55,7 @@ from scipy.integrate import cumulative_trapezoid
 import dualspin
 from dualspin.analysis import pointing
 from dualspin.errors import DualspinError, ParameterError
+from dualspin.io import atomic_path
 from dualspin.model import eom
 from dualspin.model.integrate import BARRED_COLUMNS, COLUMNS, QUAT_COLUMNS, STATE_COLUMNS
 from dualspin.model.parameters import Case
@@ -413,8 +414,8 @@ def write_recording(path, case: Case, traj: pd.DataFrame, overlays=None, errors=
     code version, ...), stored as recording properties beside ``case`` and ``barred``.
 
     Content is deterministic (same inputs -> same ``ChunkStore.summary()``, recording id a
-    digest of the inputs). The file is written to a temporary sibling, closed, then
-    renamed over ``path``, so an interrupted run never leaves a partial ``.rrd``.
+    digest of the inputs). The file is written through :func:`dualspin.io.atomic_path`, so
+    an interrupted run never leaves a partial ``.rrd``.
     """
     path = Path(path)
     _check_table(traj, COLUMNS + (QUAT_COLUMNS if with_3d else ()), "traj")
@@ -431,9 +432,7 @@ def write_recording(path, case: Case, traj: pd.DataFrame, overlays=None, errors=
     if not isinstance(application_id, str) or not application_id:
         raise ParameterError("application_id", "must be a non-empty string")
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.part")
-    try:
+    with atomic_path(path) as tmp:
         rec = rr.RecordingStream(application_id, recording_id=_recording_id(case, traj, overlays),
                                  send_properties=False)
         rec.save(tmp, default_blueprint=default_blueprint(
@@ -443,10 +442,6 @@ def write_recording(path, case: Case, traj: pd.DataFrame, overlays=None, errors=
         finally:
             rec.flush()
             rec.disconnect()  # closes the file sink and writes the footer
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
     return path
 
 
