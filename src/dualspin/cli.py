@@ -1,98 +1,313 @@
 """Command line: ``dualspin simulate | check | kbm | view``.
 
-Bad input prints one line ``dualspin: error: <key>: <reason>`` to stderr and exits 2.
+Every flag, output path and case key is checked before any work starts. Bad input prints
+one line ``dualspin: error: <flag or case key>: <reason>`` to stderr and exits 2; Ctrl-C
+exits 130 and leaves no output behind (every output of one command is written together
+or not at all). Realisability warnings go to stderr, one line each.
+
+A subcommand is a function ``_<name>(args)`` with an ``_add_<name>(sub)`` that declares its
+arguments; the shared helpers below (case loading, output paths, time grids, the KBM
+guards) give every subcommand the same checks and messages.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import math
+import re
 import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+import dualspin
 from dualspin.errors import DualspinError, ParameterError, SingularParameterError
+from dualspin.io import TABLE_SUFFIXES, atomic_paths, check_output_path, save_table
+from dualspin.model.parameters import Case, load_case
 
-EXIT_USAGE = 2
+EXIT_USAGE, EXIT_INTERRUPTED = 2, 130
+MAX_ROWS = 2_000_000  # default --max-rows: 2e6 rows x 20 columns x 8 B = 320 MB in memory
+MAX_MINUTES = 60.0  # default --max-minutes
+PROGRESS_AFTER = 3.0  # show a progress bar on a terminal for runs estimated longer [s]
+KBM_COLUMNS = ("tau", "wx_bar", "wy_bar", "wz_bar", "alpha_bar")
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # argparse's own errors: one line, exit 2
-        raise ParameterError("usage", message)
+    def error(self, message):  # argparse's own errors: one line naming the flag, exit 2
+        m = re.match(r"argument ([^:/ ]+)(?:/\S+)?: (.*)", message)
+        if m:
+            raise ParameterError(m.group(1), m.group(2))
+        m = re.match(r"the following arguments are required: (.*)", message)
+        if m:
+            raise ParameterError(m.group(1).split(", ")[0], "is required")
+        m = re.match(r"unrecognized arguments: (\S+)", message)
+        if m:
+            raise ParameterError(m.group(1), "unrecognized argument")
+        raise ParameterError(self.prog, message)
 
 
-def _parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="dualspin", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Shows defaults, except the uninformative None and False of optional values/switches."""
 
-    s = sub.add_parser("simulate", help="integrate the full equations of motion of a case")
-    s.add_argument("case", help="case YAML file")
+    def _get_help_string(self, action):
+        if action.default is None or action.default is False:
+            return action.help
+        return super()._get_help_string(action)
+
+
+def _formatter(prog):
+    return _Formatter(prog, max_help_position=30)
+
+
+# -- shared argument declarations ---------------------------------------------------------
+def _add_case(p) -> None:
+    p.add_argument("case", help="case YAML file (see README: 'Using the library with your own "
+                   "spacecraft')")
+
+
+def _add_limits(p) -> None:
+    p.add_argument("--max-rows", type=float, default=MAX_ROWS,
+                   help="refuse to start when the output table would have more rows")
+
+
+def _add_kbm_guard(p) -> None:
+    p.add_argument("--allow-near-resonance", action="store_true",
+                   help="evaluate the closed form even where its first-order terms are not "
+                   "small (near gamma = 1 or 3 gamma = 1)")
+
+
+# -- shared checks --------------------------------------------------------------------------
+def _positive(value: float, flag: str) -> float:
+    if not (math.isfinite(value) and value > 0):
+        raise ParameterError(flag, f"must be a finite number > 0, got {value}")
+    return value
+
+
+def _rows(end: float, step: float, end_flag: str, step_flag: str, columns: int,
+          max_rows: int) -> int:
+    """Rows of the grid 0, step, ..., end, refused above ``max_rows`` (before any work)."""
+    _positive(end, end_flag)
+    _positive(step, step_flag)
+    if not (max_rows >= 2 and float(max_rows).is_integer()):
+        raise ParameterError("--max-rows", f"must be a whole number >= 2, got {max_rows:g}")
+    rows = end / step + 1
+    if rows > max_rows:
+        size = rows * columns * 8
+        raise ParameterError(
+            end_flag, f"{end:g} / {step_flag} {step:g} gives {rows:.3g} rows x {columns} columns "
+            f"= {_bytes(size)}, above --max-rows {max_rows:.0f}: shorten {end_flag}, raise "
+            f"{step_flag} or --max-rows")
+    return int(round(rows))
+
+
+def _bytes(n: float) -> str:
+    for unit in ("B", "kB", "MB", "GB", "TB"):
+        if n < 1000 or unit == "TB":
+            return f"{n:.3g} {unit}"
+        n /= 1000
+    raise AssertionError
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.2g} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.2g} min"
+    return f"{seconds / 3600:.3g} h"
+
+
+def _outputs(args, *flags_suffixes) -> dict[str, Path]:
+    """Checked output paths by flag (flags whose value is None are skipped); distinct."""
+    out = {}
+    for flag, suffixes in flags_suffixes:
+        value = getattr(args, flag.lstrip("-").replace("-", "_"))
+        if value is None:
+            continue
+        path = check_output_path(value, flag, suffixes)
+        for other, p in out.items():
+            if p.resolve() == path.resolve():
+                raise ParameterError(flag, f"{value} is also the {other} file")
+        out[flag] = path
+    return out
+
+
+def _warn(message: str) -> None:
+    print(f"dualspin: warning: {message}", file=sys.stderr)
+
+
+def _load(args) -> Case:
+    """The case, with Eq 14 quantities finite; realisability warnings on stderr."""
+    from dualspin.model.scaling import require_finite
+
+    case = load_case(args.case)
+    require_finite(case)
+    for w in case.warnings():
+        _warn(w)
+    return case
+
+
+def _kbm_solution(case: Case, variant: str, allow_near_resonance: bool, flag: str = "case"):
+    """The KBM solution of a case, or a one-line refusal naming the case key."""
+    from dualspin import kbm
+
+    if case.rotor_torque != 0.0:
+        raise ParameterError(
+            "rotor_torque", f"is {case.rotor_torque:g} N m, but the KBM solution assumes a free "
+            f"rotor (T~ = 0 in Eq 10); integrate the case with 'dualspin simulate' instead"
+            + (f" (or pass {flag})" if flag != "case" else ""))
+    try:
+        return kbm.solve_case(case, variant)
+    except SingularParameterError as exc:
+        raise ParameterError("spacecraft.K_y", f"{exc} (K_y sets gamma; see 'dualspin check')"
+                             ) from None
+
+
+def _summary(paths, rows: int, seconds: float, extra: str = "") -> None:
+    names = ", ".join(str(p) for p in paths)
+    print(f"dualspin: wrote {names}: {rows} rows{extra}, {seconds:.2f} s", file=sys.stderr)
+
+
+@contextlib.contextmanager
+def _progress(total: float, estimate: float, unit: str):
+    """A callable t -> None driving a tqdm bar on stderr (only on a terminal, and only for
+    runs estimated longer than :data:`PROGRESS_AFTER`); None otherwise."""
+    if estimate < PROGRESS_AFTER:
+        yield None
+        return
+    from tqdm import tqdm
+
+    with tqdm(total=total, unit=unit, file=sys.stderr, disable=None, desc="integrating",
+              bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} " + unit + " [{elapsed}<{remaining}]"
+              ) as bar:
+        step = total / 1000
+        done = [0.0]
+
+        def update(t: float) -> None:
+            if t - done[0] >= step:
+                bar.update(t - done[0])
+                done[0] = t
+
+        yield update
+        bar.update(total - done[0])
+
+
+# -- simulate -------------------------------------------------------------------------------
+def _add_simulate(sub) -> None:
+    from dualspin.analysis.pointing import DEFAULT_BORESIGHT
+    from dualspin.model.integrate import METHODS, Integrator
+
+    s = sub.add_parser("simulate", help="integrate the full equations of motion of a case",
+                       description="Integrate the full equations (Eqs 7-11) on t = 0, dt, ..., "
+                       "t_end and write the trajectory table (columns: see README).",
+                       formatter_class=_formatter)
+    _add_case(s)
     s.add_argument("--t-end", type=float, required=True, help="end time [s]")
     s.add_argument("--dt", type=float, required=True, help="output step [s]")
-    s.add_argument("--out", required=True, help="trajectory table (.csv or .parquet)")
-    s.add_argument("--method", default="DOP853", help="solve_ivp method (default DOP853)")
-    s.add_argument("--rtol", type=float, default=1e-10)
-    s.add_argument("--atol", type=float, default=1e-12)
-    s.add_argument(
-        "--boresight",
-        type=float,
-        nargs=3,
-        default=(1.0, 0.0, 0.0),
-        metavar=("BX", "BY", "BZ"),
-        help="payload boresight in platform axes",
-    )
-    s.add_argument("--rrd", help="also write a Rerun recording of the run")
-
-    c = sub.add_parser("check", help="validate a case and print its derived quantities")
-    c.add_argument("case")
-
-    k = sub.add_parser("kbm", help="evaluate the closed-form KBM solution of a case")
-    k.add_argument("case")
-    k.add_argument("--variant", default="derived")
-    k.add_argument("--tau-end", type=float, default=200.0)
-    k.add_argument("--dtau", type=float, default=0.5)
-    k.add_argument("--out", help="table (.csv/.parquet): tau, wx_bar, wy_bar, wz_bar, alpha_bar")
-    k.add_argument(
-        "--coefficients",
-        action="store_true",
-        help="print the constants and coefficients as JSON instead",
-    )
-
-    v = sub.add_parser("view", help="open a .rrd recording in the Rerun viewer")
-    v.add_argument("rrd")
-    return p
+    s.add_argument("--out", required=True, help=f"trajectory table {TABLE_SUFFIXES}")
+    s.add_argument("--method", default=Integrator.method, choices=METHODS,
+                   help="solve_ivp method")
+    s.add_argument("--rtol", type=float, default=Integrator.rtol, help="relative tolerance")
+    s.add_argument("--atol", type=float, default=Integrator.atol, help="absolute tolerance")
+    s.add_argument("--boresight", type=float, nargs=3, default=DEFAULT_BORESIGHT,
+                   metavar=("BX", "BY", "BZ"), help="payload boresight in platform axes")
+    s.add_argument("--rrd", help="also write a Rerun recording (.rrd) of the run, with the KBM "
+                   "overlays and errors of the pipeline's recordings")
+    s.add_argument("--no-kbm", action="store_true",
+                   help="record the numerical solution only (no KBM overlays)")
+    _add_kbm_guard(s)
+    _add_limits(s)
+    s.add_argument("--max-minutes", type=float, default=MAX_MINUTES,
+                   help="refuse to start when the estimated run time is longer")
 
 
 def _simulate(args) -> None:
+    from dualspin import kbm
     from dualspin.analysis.pointing import add_pointing_columns
-    from dualspin.io import check_table_suffix, write_table
-    from dualspin.model.integrate import Integrator, simulate
-    from dualspin.model.parameters import load_case
+    from dualspin.model.integrate import (
+        COLUMNS,
+        QUAT_COLUMNS,
+        Integrator,
+        estimate_seconds,
+        invariant_drift,
+        simulate,
+        time_grid,
+    )
 
-    out = check_table_suffix(args.out)
-    if args.rrd is not None and not args.rrd.endswith(".rrd"):
-        raise ParameterError("--rrd", f"{args.rrd}: suffix must be .rrd")
-    if not np.linalg.norm(args.boresight) > 0:
-        raise ParameterError("--boresight", "must be a nonzero vector")
-    case = load_case(args.case)
+    rows = _rows(args.t_end, args.dt, "--t-end", "--dt", len(COLUMNS) + len(QUAT_COLUMNS) + 2,
+                 args.max_rows)
+    time_grid(args.t_end, args.dt, key="--t-end", step_key="--dt")
+    for flag in ("--rtol", "--atol"):
+        v = getattr(args, flag[2:])
+        if not 0 < v < 1:
+            raise ParameterError(flag, f"must be in (0, 1), got {v}")
+    if not (np.all(np.isfinite(args.boresight)) and np.linalg.norm(args.boresight) > 0):
+        raise ParameterError("--boresight", "must be a finite nonzero vector")
+    _positive(args.max_minutes, "--max-minutes")
+    outputs = _outputs(args, ("--out", TABLE_SUFFIXES), ("--rrd", (".rrd",)))
+    case = _load(args)
     integ = Integrator(args.method, args.rtol, args.atol)
-    df = simulate(case, args.t_end, args.dt, integ, attitude=True)
-    df = add_pointing_columns(df, case, boresight=tuple(args.boresight))
-    write_table(df, out)
-    if args.rrd:
-        from dualspin.output.recording import write_recording
+    with_kbm = "--rrd" in outputs and not args.no_kbm
+    if with_kbm:
+        for variant in kbm.VARIANTS:
+            _kbm_solution(case, variant, args.allow_near_resonance, flag="--no-kbm")
+    estimate = estimate_seconds(case, args.t_end, integ)
+    if estimate > 60 * args.max_minutes:
+        raise ParameterError("--t-end", f"estimated run time {_duration(estimate)} for "
+                             f"{args.t_end:g} s of this case is above --max-minutes "
+                             f"{args.max_minutes:g}")
 
-        write_recording(args.rrd, case, df, properties={"integrator": vars(integ)})
+    t0 = time.perf_counter()
+    with _progress(args.t_end, estimate, "s") as progress:
+        df = simulate(case, args.t_end, args.dt, integ, attitude=True, progress=progress)
+    df = add_pointing_columns(df, case, boresight=tuple(args.boresight))
+    _require_finite_table(df, "--out")
+    with atomic_paths(*outputs.values()) as tmps:
+        save_table(df, tmps[0], outputs["--out"].suffix)
+        if "--rrd" in outputs:
+            _record(tmps[1], case, df, integ, with_kbm)
+    drift = invariant_drift(df)
+    _summary(outputs.values(), rows, time.perf_counter() - t0,
+             f", |H| drift {drift['H_norm']:.2g}, energy drift {drift['energy']:.2g}")
+
+
+def _record(path: Path, case: Case, df: pd.DataFrame, integ, with_kbm: bool) -> None:
+    """The pipeline's recording of a case (numerical solution with or without overlays)."""
+    from dualspin.analysis.validation import compare, recording_inputs
+    from dualspin.output.recording import write_recording
+
+    traj, overlays = recording_inputs(compare(case, df)) if with_kbm else (df, None)
+    write_recording(path, case, traj, overlays, properties={"integrator": vars(integ)})
+
+
+def _require_finite_table(df: pd.DataFrame, flag: str) -> None:
+    bad = [c for c in df.columns if not np.all(np.isfinite(df[c].to_numpy(dtype=float)))]
+    if bad:
+        raise DualspinError(f"{flag}: column {bad[0]} is not finite; nothing written")
+
+
+# -- check ----------------------------------------------------------------------------------
+def _add_check(sub) -> None:
+    c = sub.add_parser("check", help="validate a case and print its derived quantities (JSON)",
+                       description="Validate a case; print its Eq 14 quantities, gamma, "
+                       "omega_z' and warnings as JSON on stdout (warnings also on stderr).",
+                       formatter_class=_formatter)
+    _add_case(c)
 
 
 def _check(args) -> None:
-    from dualspin.model.parameters import load_case
+    from dualspin.model.parameters import EPSILON_RANGE
     from dualspin.model.scaling import barred, barred_initial
 
-    case = load_case(args.case)
+    case = _load(args)
     bar = barred(case)
     k1, k2 = case.k
+    resonance = _resonance_warnings(case)
+    for w in resonance:
+        _warn(w)
     info = {
         "case": case.name,
         "tip_inertia": [case.Ix, case.Iy, case.Iz],
@@ -101,54 +316,132 @@ def _check(args) -> None:
         "omega_z_prime": bar.omega_z_prime,
         "omega_z_prime_evaluated_at": "t = 0 (constant of the motion when rotor_torque = 0)",
         "gamma": bar.gamma,
+        "epsilon": {
+            "value": case.epsilon,
+            "accepted": list(EPSILON_RANGE),
+            "tip_inertia_over_A": case.Iy / case.A,
+            "note": "a bookkeeping parameter of Eq 14: physical results do not depend on it; "
+            "the small parameter is the tip's inertia over A",
+        },
         "barred": bar.as_dict(),
         "barred_initial": vars(barred_initial(case)),
-        "warnings": case.warnings(),
+        "warnings": case.warnings() + resonance,
     }
-    print(json.dumps(info, indent=2))
-    for w in info["warnings"]:
-        print(f"warning: {w}", file=sys.stderr)
+    print(json.dumps(info, indent=2, allow_nan=False))
+
+
+def _resonance_warnings(case: Case) -> list[str]:
+    """Where the KBM closed form is singular or refuses the case (gamma = 1, 3 gamma = 1)."""
+    from dualspin import kbm
+
+    out = []
+    for variant in kbm.VARIANTS:
+        try:
+            kbm.solve_case(case, variant)
+        except SingularParameterError as exc:
+            out.append(f"{exc}; 'dualspin kbm' refuses this case (--allow-near-resonance "
+                       "to evaluate it anyway)")
+    return out
+
+
+# -- kbm ------------------------------------------------------------------------------------
+def _add_kbm(sub) -> None:
+    from dualspin import kbm
+
+    k = sub.add_parser("kbm", help="evaluate the closed-form KBM solution of a case",
+                       description="Evaluate the first-order KBM solution (Eqs 22-60) on "
+                       "tau = 0, dtau, ..., tau_end and write tau, wx_bar, wy_bar, wz_bar, "
+                       "alpha_bar (Eq 14 units), or print its constants and coefficients.",
+                       formatter_class=_formatter)
+    _add_case(k)
+    k.add_argument("--variant", default="derived", choices=kbm.VARIANTS,
+                   help="printed: the paper's formulas; derived: the consistent re-derivation; "
+                   "improved: derived with the exact linearised frequencies")
+    k.add_argument("--tau-end", type=float, default=200.0, help="end of the tau grid (Eq 14)")
+    k.add_argument("--dtau", type=float, default=0.5, help="step of the tau grid")
+    k.add_argument("--out", help=f"table {TABLE_SUFFIXES}: {', '.join(KBM_COLUMNS)}")
+    k.add_argument("--coefficients", action="store_true",
+                   help="print the constants and coefficients as JSON instead of a table")
+    _add_kbm_guard(k)
+    _add_limits(k)
 
 
 def _kbm(args) -> None:
-    from dualspin import kbm
-    from dualspin.io import check_table_suffix, write_table
     from dualspin.model.integrate import time_grid
-    from dualspin.model.parameters import load_case
 
-    if args.variant not in kbm.VARIANTS:
-        raise ParameterError("--variant", f"must be one of {kbm.VARIANTS}, got {args.variant!r}")
-    if not args.coefficients and args.out is None:
-        raise ParameterError("--out", "give --out FILE or --coefficients")
-    case = load_case(args.case)
-    sol = kbm.solve_case(case, args.variant)
+    if args.coefficients == (args.out is not None):
+        raise ParameterError("--out", "give either --out FILE or --coefficients")
+    if not args.coefficients:
+        rows = _rows(args.tau_end, args.dtau, "--tau-end", "--dtau", len(KBM_COLUMNS),
+                     args.max_rows)
+        tau = time_grid(args.tau_end, args.dtau, key="--tau-end", step_key="--dtau")
+    outputs = _outputs(args, ("--out", TABLE_SUFFIXES))
+    case = _load(args)
+    sol = _kbm_solution(case, args.variant, args.allow_near_resonance)
     if args.coefficients:
         values = {**sol.constants, **sol.coefficients}
-        print(json.dumps({k: float(np.asarray(v)) for k, v in values.items()}, indent=2))
+        print(json.dumps({k: float(np.asarray(v)) for k, v in values.items()}, indent=2,
+                         allow_nan=False))
         return
-    out = check_table_suffix(args.out)
-    tau = time_grid(args.tau_end, args.dtau, key="--tau-end")
+    t0 = time.perf_counter()
     ev = sol.evaluate(tau)
-    cols = ("wx_bar", "wy_bar", "wz_bar", "alpha_bar")
-    write_table(pd.DataFrame({"tau": tau, **{c: ev[c] for c in cols}}), out)
+    df = pd.DataFrame({"tau": tau, **{c: ev[c] for c in KBM_COLUMNS[1:]}})
+    _require_finite_table(df, "--out")
+    with atomic_paths(outputs["--out"]) as (tmp,):
+        save_table(df, tmp, outputs["--out"].suffix)
+    _summary(outputs.values(), rows, time.perf_counter() - t0)
+
+
+# -- view -----------------------------------------------------------------------------------
+def _add_view(sub) -> None:
+    v = sub.add_parser("view", help="open a .rrd recording in the Rerun viewer",
+                       description="Open a recording written by 'simulate --rrd' or the "
+                       "pipeline in the Rerun viewer (or explain how, without a display).",
+                       formatter_class=_formatter)
+    v.add_argument("rrd", help="recording file (.rrd)")
 
 
 def _view(args) -> None:
     from dualspin.output.recording import view
 
-    view(args.rrd)
+    view(args.rrd, key="rrd")
+
+
+COMMANDS = {  # name -> (declare arguments, run)
+    "simulate": (_add_simulate, _simulate),
+    "check": (_add_check, _check),
+    "kbm": (_add_kbm, _kbm),
+    "view": (_add_view, _view),
+}
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="dualspin", formatter_class=_formatter,
+                description="Integrate, check and solve dual-spin satellite cases (Stabb & "
+                "Schlack 1993); bad input stops with one line and exit code 2.")
+    p.add_argument("--version", action="version", version=f"dualspin {dualspin.__version__}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser,
+                           metavar="COMMAND")
+    for add, _ in COMMANDS.values():
+        add(sub)
+    return p
 
 
 def main(argv=None) -> int:
     try:
         args = _parser().parse_args(argv)
-        {"simulate": _simulate, "check": _check, "kbm": _kbm, "view": _view}[args.command](args)
-    except (ParameterError, SingularParameterError) as exc:
+        COMMANDS[args.command][1](args)
+    except SystemExit as exc:  # --help, --version
+        return exc.code if isinstance(exc.code, int) else 0
+    except ParameterError as exc:
         print(f"dualspin: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except DualspinError as exc:
         print(f"dualspin: error: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print("dualspin: interrupted; no output written", file=sys.stderr)
+        return EXIT_INTERRUPTED
     return 0
 
 

@@ -58,7 +58,8 @@ def check_output_path(path: str | Path, key: str, suffixes: tuple[str, ...]) -> 
     so a long run is never lost to an unwritable target; ``key`` names the flag."""
     path = Path(path)
     if path.suffix not in suffixes:
-        raise ParameterError(key, f"{path}: suffix must be one of {suffixes}")
+        allowed = f"be {suffixes[0]}" if len(suffixes) == 1 else f"be one of {suffixes}"
+        raise ParameterError(key, f"{path}: suffix must {allowed}")
     if path.is_dir():
         raise ParameterError(key, f"{path} is a directory")
     if path.exists() and not path.is_file():

@@ -109,14 +109,17 @@ def comparison_table(
     case: Case, tau_end: float, dtau: float, integrator: Integrator, boresight=(1.0, 0.0, 0.0)
 ) -> pd.DataFrame:
     """Numerical, KBM (every variant) and unperturbed solutions on one tau grid."""
-    from dualspin.analysis.pointing import (
-        add_pointing_columns,
-        nutation_from_barred,
-        rigid_nutation_angle,
-    )
+    from dualspin.analysis.pointing import add_pointing_columns
 
     num = simulate_tau(case, tau_end, dtau, integrator, attitude=True)
-    num = add_pointing_columns(num, case, boresight=boresight)
+    return compare(case, add_pointing_columns(num, case, boresight=boresight))
+
+
+def compare(case: Case, num: pd.DataFrame) -> pd.DataFrame:
+    """The comparison table of a numerical trajectory (``simulate(..., attitude=True)`` with
+    pointing columns): KBM (every variant) and unperturbed solutions on its tau grid."""
+    from dualspin.analysis.pointing import nutation_from_barred, rigid_nutation_angle
+
     tau = num.tau.to_numpy()
     out = {"tau": tau}
     for v in BARRED_COLUMNS:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -11,13 +12,18 @@ from scipy.integrate import solve_ivp
 from dualspin.errors import DualspinError, ParameterError, is_number
 from dualspin.model import eom
 from dualspin.model.parameters import Case
-from dualspin.model.scaling import omega_z_prime, to_barred
+from dualspin.model.scaling import barred, omega_z_prime, to_barred
 
 METHODS = ("DOP853", "RK45", "Radau", "LSODA", "BDF")
 STATE_COLUMNS = ("omega_x", "omega_y", "omega_z", "omega_s", "alpha", "alpha_dot")  # Eqs 7-11
 BARRED_COLUMNS = ("wx_bar", "wy_bar", "wz_bar", "alpha_bar")  # Eq 14 scaling
 COLUMNS = ("t", "tau", *STATE_COLUMNS, *BARRED_COLUMNS, "H_norm", "energy")
 QUAT_COLUMNS = ("q_x", "q_y", "q_z", "q_w")
+# Cost of DOP853 measured on the Eq 63 case: ~43 right-hand-side evaluations per radian of
+# the fastest motion at rtol = 1e-10, scaling as rtol^(-1/8) (an order-8 method), at
+# ~5e-5 s per evaluation (measured 4.4e-5 to 4.8e-5 s over gamma = 0.3 to 3).
+EVALS_PER_RADIAN = 43.0
+SECONDS_PER_EVAL = 5e-5
 
 
 @dataclass(frozen=True)
@@ -39,9 +45,10 @@ class Integrator:
                 raise ParameterError(f"integrator.{key}", f"must be a number in (0, 1), got {v!r}")
 
 
-def time_grid(t_end: float, dt: float, key: str = "t_end") -> np.ndarray:
-    """t = 0, dt, ..., t_end inclusive; t_end must be a whole number of steps."""
-    for k, v in ((key, t_end), ("dt", dt)):
+def time_grid(t_end: float, dt: float, key: str = "t_end", step_key: str = "dt") -> np.ndarray:
+    """t = 0, dt, ..., t_end inclusive; t_end must be a whole number of steps. ``key`` and
+    ``step_key`` name the two inputs in errors."""
+    for k, v in ((key, t_end), (step_key, dt)):
         if not is_number(v) or not np.isfinite(v) or v <= 0:
             raise ParameterError(k, f"must be a finite number > 0, got {v!r}")
     n = t_end / dt
@@ -51,17 +58,42 @@ def time_grid(t_end: float, dt: float, key: str = "t_end") -> np.ndarray:
     return np.linspace(0.0, steps * dt, steps + 1)
 
 
+def estimate_seconds(case: Case, t_end: float, integrator: Integrator = Integrator()) -> float:
+    """Rough run time [s] of :func:`integrate_state` over [0, t_end] from the case's
+    frequencies: the fastest of the precession omega_z' (Eq 14), the torsion gamma omega_z'
+    and the body rate |omega| sets the step count (calibrated for DOP853, see
+    :data:`EVALS_PER_RADIAN`)."""
+    wzp = abs(omega_z_prime(case))
+    rate = max(wzp, barred(case).gamma * wzp, float(np.linalg.norm(case.omega0)))
+    evals = t_end * rate * EVALS_PER_RADIAN * (1e-10 / integrator.rtol) ** 0.125
+    return evals * SECONDS_PER_EVAL
+
+
 def integrate_state(
-    case: Case, t_eval, integrator: Integrator = Integrator(), attitude: bool = False
+    case: Case,
+    t_eval,
+    integrator: Integrator = Integrator(),
+    attitude: bool = False,
+    progress: Callable[[float], None] | None = None,
 ) -> np.ndarray:
-    """States at the times ``t_eval`` (6 or 10 rows, see :mod:`dualspin.model.eom`)."""
+    """States at the times ``t_eval`` (6 or 10 rows, see :mod:`dualspin.model.eom`).
+
+    ``progress``, if given, is called with the time of every right-hand-side evaluation
+    (it does not change the result)."""
     t_eval = np.asarray(t_eval, dtype=float)
     y0 = eom.initial_state(case)
     if attitude:
         y0 = np.concatenate([y0, [0.0, 0.0, 0.0, 1.0]])
     p = eom.Params.of(case)
+    fun = eom.rhs
+    if progress is not None:
+
+        def fun(t, y, p):
+            progress(t)
+            return eom.rhs(t, y, p)
+
     sol = solve_ivp(
-        eom.rhs,
+        fun,
         (float(t_eval[0]), float(t_eval[-1])),
         y0,
         method=integrator.method,
@@ -102,10 +134,11 @@ def simulate(
     dt: float,
     integrator: Integrator = Integrator(),
     attitude: bool = False,
+    progress: Callable[[float], None] | None = None,
 ) -> pd.DataFrame:
     """Integrate a case on t = 0, dt, ..., t_end [s] and return the trajectory table."""
     t = time_grid(t_end, dt)
-    return trajectory_table(case, t, integrate_state(case, t, integrator, attitude))
+    return trajectory_table(case, t, integrate_state(case, t, integrator, attitude, progress))
 
 
 def simulate_tau(
@@ -116,7 +149,7 @@ def simulate_tau(
     attitude: bool = False,
 ) -> pd.DataFrame:
     """As :func:`simulate`, on the nondimensional grid tau = 0, dtau, ..., tau_end."""
-    tau = time_grid(tau_end, dtau, key="tau_end")
+    tau = time_grid(tau_end, dtau, key="tau_end", step_key="dtau")
     t = tau / omega_z_prime(case)
     df = trajectory_table(case, t, integrate_state(case, t, integrator, attitude))
     df["tau"] = tau  # exact grid values, free of the t -> tau round trip

@@ -481,14 +481,25 @@ def read_properties(path) -> dict[str, dict]:
 
 
 # -- viewing ----------------------------------------------------------------------------
-def view(path) -> subprocess.Popen:
+RRD_MAGIC = b"RRF2"  # the first bytes of a recording file written by rerun-sdk 0.41
+
+
+def view(path, key: str = "path") -> subprocess.Popen:
     """Open a recording in the Rerun Viewer shipped with rerun-sdk (a detached process).
 
-    Raises :class:`DualspinError` with instructions when there is no display.
+    Raises :class:`ParameterError` (naming ``key``) unless ``path`` is a recording file, and
+    :class:`DualspinError` with instructions when there is no display.
     """
     path = Path(path)
     if not path.is_file():
-        raise ParameterError("path", f"no such recording: {path}")
+        raise ParameterError(key, f"no such recording: {path}")
+    try:
+        with path.open("rb") as f:
+            head = f.read(len(RRD_MAGIC))
+    except OSError as exc:
+        raise ParameterError(key, f"cannot read {path}: {exc.strerror}") from None
+    if head != RRD_MAGIC:
+        raise ParameterError(key, f"{path} is not a Rerun recording (.rrd)")
     headless = sys.platform not in ("darwin", "win32") and not (
         os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
     if headless:
