@@ -427,6 +427,12 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def _error(exc: Exception) -> None:
+    """One line on stderr, whatever the message holds (a key typed with a line break)."""
+    text = str(exc).replace("\r", "\\r").replace("\n", "\\n")
+    print(f"dualspin: error: {text}", file=sys.stderr)
+
+
 def main(argv=None) -> int:
     try:
         args = _parser().parse_args(argv)
@@ -434,10 +440,10 @@ def main(argv=None) -> int:
     except SystemExit as exc:  # --help, --version
         return exc.code if isinstance(exc.code, int) else 0
     except ParameterError as exc:
-        print(f"dualspin: error: {exc}", file=sys.stderr)
+        _error(exc)
         return EXIT_USAGE
     except DualspinError as exc:
-        print(f"dualspin: error: {exc}", file=sys.stderr)
+        _error(exc)
         return 1
     except KeyboardInterrupt:
         print("dualspin: interrupted; no output written", file=sys.stderr)

@@ -58,7 +58,8 @@ def _mapping(value, key: str, allowed: set[str], required: set[str]) -> dict:
     prefix = f"{key}." if key else ""
     unknown = sorted(map(str, set(value) - allowed))
     if unknown:
-        raise ParameterError(prefix + unknown[0], f"unknown key (allowed: {sorted(allowed)})")
+        name = unknown[0] if unknown[0].isprintable() and unknown[0].strip() else repr(unknown[0])
+        raise ParameterError(prefix + name, f"unknown key (allowed: {sorted(allowed)})")
     missing = sorted(required - set(value))
     if missing:
         raise ParameterError(prefix + missing[0], "missing required key")
