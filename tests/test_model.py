@@ -253,9 +253,9 @@ def test_cli_check_prints_derived(capsys):
 @pytest.mark.parametrize(
     "args, key",
     [
-        (["--t-end", "0", "--dt", "0.1"], "t_end"),
-        (["--t-end", "1", "--dt", "-0.1"], "dt"),
-        (["--t-end", "1", "--dt", "0.3"], "t_end"),
+        (["--t-end", "0", "--dt", "0.1"], "--t-end:"),
+        (["--t-end", "1", "--dt", "-0.1"], "--dt:"),
+        (["--t-end", "1", "--dt", "0.3"], "--t-end:"),
     ],
 )
 def test_cli_bad_times_exit_2(tmp_path, capsys, args, key):

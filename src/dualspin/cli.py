@@ -74,12 +74,6 @@ def _add_limits(p) -> None:
                    help="refuse to start when the output table would have more rows")
 
 
-def _add_kbm_guard(p) -> None:
-    p.add_argument("--allow-near-resonance", action="store_true",
-                   help="evaluate the closed form even where its first-order terms are not "
-                   "small (near gamma = 1 or 3 gamma = 1)")
-
-
 # -- shared checks --------------------------------------------------------------------------
 def _positive(value: float, flag: str) -> float:
     if not (math.isfinite(value) and value > 0):
@@ -150,7 +144,7 @@ def _load(args) -> Case:
     return case
 
 
-def _kbm_solution(case: Case, variant: str, allow_near_resonance: bool, flag: str = "case"):
+def _kbm_solution(case: Case, variant: str, flag: str = "case"):
     """The KBM solution of a case, or a one-line refusal naming the case key."""
     from dualspin import kbm
 
@@ -218,7 +212,6 @@ def _add_simulate(sub) -> None:
                    "overlays and errors of the pipeline's recordings")
     s.add_argument("--no-kbm", action="store_true",
                    help="record the numerical solution only (no KBM overlays)")
-    _add_kbm_guard(s)
     _add_limits(s)
     s.add_argument("--max-minutes", type=float, default=MAX_MINUTES,
                    help="refuse to start when the estimated run time is longer")
@@ -253,7 +246,7 @@ def _simulate(args) -> None:
     with_kbm = "--rrd" in outputs and not args.no_kbm
     if with_kbm:
         for variant in kbm.VARIANTS:
-            _kbm_solution(case, variant, args.allow_near_resonance, flag="--no-kbm")
+            _kbm_solution(case, variant, flag="--no-kbm")
     estimate = estimate_seconds(case, args.t_end, integ)
     if estimate > 60 * args.max_minutes:
         raise ParameterError("--t-end", f"estimated run time {_duration(estimate)} for "
@@ -339,8 +332,7 @@ def _resonance_warnings(case: Case) -> list[str]:
         try:
             kbm.solve_case(case, variant)
         except SingularParameterError as exc:
-            out.append(f"{exc}; 'dualspin kbm' refuses this case (--allow-near-resonance "
-                       "to evaluate it anyway)")
+            out.append(f"{exc}; 'dualspin kbm' refuses this case")
     return out
 
 
@@ -362,7 +354,6 @@ def _add_kbm(sub) -> None:
     k.add_argument("--out", help=f"table {TABLE_SUFFIXES}: {', '.join(KBM_COLUMNS)}")
     k.add_argument("--coefficients", action="store_true",
                    help="print the constants and coefficients as JSON instead of a table")
-    _add_kbm_guard(k)
     _add_limits(k)
 
 
@@ -377,7 +368,7 @@ def _kbm(args) -> None:
         tau = time_grid(args.tau_end, args.dtau, key="--tau-end", step_key="--dtau")
     outputs = _outputs(args, ("--out", TABLE_SUFFIXES))
     case = _load(args)
-    sol = _kbm_solution(case, args.variant, args.allow_near_resonance)
+    sol = _kbm_solution(case, args.variant)
     if args.coefficients:
         values = {**sol.constants, **sol.coefficients}
         print(json.dumps({k: float(np.asarray(v)) for k, v in values.items()}, indent=2,
