@@ -141,7 +141,7 @@ t0 = time.perf_counter()
 import numpy as np
 from dualspin.model.batch import solve_batch
 t1 = time.perf_counter()
-solve_batch(np.array([[600.0, 1000.0, 200.0, 523.0, 26.5, 21.2, 21.2, 0.0]]),
+solve_batch(np.array([[600.0, 1000.0, 200.0, 523.0, 26.5, 21.2, 21.2, 0.0, 0.0]]),
             np.array([[0.1, 0.0, 0.15, 50.0, 0.1, 0.0]]), np.array([0.0, 1.0]))
 t2 = time.perf_counter()
 print(t1 - t0, t2 - t1)

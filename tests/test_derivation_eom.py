@@ -16,14 +16,14 @@ CASE = Path(__file__).resolve().parents[1] / "config" / "cases" / "paper_eq63.ya
 
 
 def _random_samples(n=20, seed=1993):
-    """Random parameters (A > Ix, Iy; C > Iz; nonzero rotor torque) and states."""
+    """Random parameters (A > Ix, Iy; C > Iz; nonzero rotor torque and damping) and states."""
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(n):
         A, C = rng.uniform(300, 900), rng.uniform(400, 1500)
         Ix, Iy, Iz = rng.uniform(5, 60, size=3)
         p = eom.Params(A, C, rng.uniform(50, 300), rng.uniform(100, 1000), Ix, Iy, Iz,
-                       rng.uniform(-5, 5))
+                       rng.uniform(-5, 5), rng.uniform(0, 20))
         y = np.array([*rng.uniform(-1, 1, 3), rng.uniform(-60, 60), rng.uniform(-1.5, 1.5),
                       rng.uniform(-2, 2)])
         out.append((y, p))

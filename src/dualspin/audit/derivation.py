@@ -6,7 +6,10 @@ drive torque T~, tip rotation alpha an ordinary coordinate):
 
     d/dt (dT/d omega) + omega x dT/d omega = 0          platform rates   (Eqs 7-9)
     d/dt (dT/d omega_s) = T~                             rotor            (Eq 10)
-    d/dt (dL/d alpha') - dL/d alpha = 0, L = T - V       tip rotation     (Eq 11)
+    d/dt (dL/d alpha') - dL/d alpha = -c_y alpha'        tip rotation     (Eq 11)
+
+with L = T - V and the beam's torsional damping c_y as generalised force (the paper has
+c_y = 0: its comparisons and its Eq 14 scaling set c_y = 0).
 
 Expressions come in two forms: *function form* (states are functions of t or tau, as in
 :mod:`dualspin.audit.paper`) and *symbol form* (every state and derivative a plain symbol, e.g.
@@ -38,7 +41,8 @@ from dualspin.model.parameters import Case
 COORDINATES = ("omega_x", "omega_y", "omega_z", "rotor", "alpha")
 EQUATION_OF = {"7": "omega_x", "8": "omega_y", "9": "omega_z", "10": "rotor", "11": "alpha"}
 DIMENSIONAL_OF = {"15": "7", "16": "8", "17": "9", "18": "10", "19": "11", "21": "9"}
-PARAMS = (P.A, P.C, P.I_r, P.K_y, P.I_x, P.I_y, P.I_z, P.T_tilde)  # order of eom.Params
+C_Y = sp.Symbol("c_y", nonnegative=True)  # torsional damping of the beam (not in the paper)
+PARAMS = (P.A, P.C, P.I_r, P.K_y, P.I_x, P.I_y, P.I_z, P.T_tilde, C_Y)  # order of eom.Params
 D = sp.Symbol("D", real=True)  # I_x - I_z, the tip's inertia difference of Eqs 7-11
 D_bar = sp.Symbol("D_bar", real=True)  # I_x_bar - I_z_bar
 _delta = sp.Symbol("delta", positive=True)  # bookkeeping for the order in alpha
@@ -117,7 +121,7 @@ def derived_eom() -> dict[str, sp.Expr]:
     h = sp.Matrix([sp.diff(T, v) for v in (wx, wy, wz)])
     platform = h.diff(P.t) + w.cross(h)
     rotor = sp.diff(sp.diff(T, ws), P.t) - P.T_tilde
-    tip = sp.diff(sp.diff(T, ad), P.t) - sp.diff(T - V, a)
+    tip = sp.diff(sp.diff(T, ad), P.t) - sp.diff(T - V, a) + C_Y * ad
     return {
         "omega_x": platform[0], "omega_y": platform[1], "omega_z": platform[2],
         "rotor": rotor, "alpha": tip,
@@ -239,8 +243,8 @@ class Comparison(NamedTuple):
 
 @lru_cache(maxsize=1)
 def compare_dimensional() -> dict[str, Comparison]:
-    """Each printed Eq 7-11 against the derived equations."""
-    derived = {k: to_symbols(v) for k, v in derived_eom().items()}
+    """Each printed Eq 7-11 against the derived equations, undamped as the paper's."""
+    derived = {k: to_symbols(v).subs(C_Y, 0) for k, v in derived_eom().items()}
     out = {}
     for eq, expr in P.printed_eom().items():
         ps = to_symbols(expr)
@@ -273,6 +277,7 @@ def _eq14_substitution() -> dict:
     sub[ALPHA_DOT] = k * ALPHA_BAR_P
     sub[ALPHA_DDOT] = k**2 * ALPHA_BAR_PP
     sub[P.T_tilde] = 0  # free rotor (the paper's assumption before Eq 14)
+    sub[C_Y] = 0  # no damping (the paper's assumption)
     return sub
 
 
@@ -593,23 +598,27 @@ def invariant_rates() -> dict[str, sp.Expr]:
 
     Both sets share M (same acceleration terms), so on a solution of the printed set the
     derived left-hand sides equal minus the residuals R = printed - derived. The power
-    balance sum_j E_j v_j = d(T+V)/dt - T~ omega_s (v = omega, omega_s, alpha') and
-    H . (dH/dt + omega x H) = d|H|^2/dt / 2 then give the rates below; they vanish
-    identically for the derived equations ("derived_*", checked here).
+    balance sum_j E_j v_j = d(T+V)/dt - T~ omega_s + c_y alpha'^2 (v = omega, omega_s, alpha')
+    and H . (dH/dt + omega x H) = d|H|^2/dt / 2 then give the rates below; for the derived
+    equations ("derived_*") d(T+V)/dt - (T~ omega_s - c_y alpha'^2) and d|H|^2/dt vanish
+    identically, with any torque and damping; the printed rates are those of the undamped
+    equations (the paper's).
     """
     H, E = derived_invariants()
-    derived = [to_symbols(derived_eom()[k]) for k in COORDINATES]
+    damped = [to_symbols(derived_eom()[k]) for k in COORDINATES]
+    derived = [e.subs(C_Y, 0) for e in damped]
     printed = [to_symbols(P.printed_eom()[k]) for k in P.DIMENSIONAL_IDS]
     v = (*RATES, ALPHA_DOT)
     dots = (*RATES_DOT, ALPHA_DOT, ALPHA_DDOT)
     e_rate = sum(sp.diff(E, q) * qd for q, qd in zip(STATE, dots, strict=True))
-    power = sum(e * vj for e, vj in zip(derived, v, strict=True))
-    h_rate = 2 * sum(H[i] * derived[i] for i in range(3))
+    power = sum(e * vj for e, vj in zip(damped, v, strict=True))
+    h_rate = 2 * sum(H[i] * damped[i] for i in range(3))
     h2 = sum(h**2 for h in H)
     h2_rate = sum(sp.diff(h2, q) * qd for q, qd in zip(STATE, dots, strict=True))
     resid = [pr - de for pr, de in zip(printed, derived, strict=True)]
     return {
-        "derived_energy": sp.simplify(power + P.T_tilde * RATES[3] - e_rate),
+        "derived_energy": sp.simplify(
+            power + P.T_tilde * RATES[3] - C_Y * ALPHA_DOT**2 - e_rate),
         "derived_H_squared": sp.simplify(h_rate - h2_rate),
         "printed_energy": _display(_canonical(
             -sum(r * vj for r, vj in zip(resid, v, strict=True)) + P.T_tilde * RATES[3])),

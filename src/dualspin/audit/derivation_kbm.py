@@ -395,7 +395,8 @@ def linearised_system() -> sp.Matrix:
            wyd: d * wzp**2 * eps * yp, wzd: 0, wsd: 0, Dv.ALPHA: d * al,
            Dv.ALPHA_DOT: d * wzp * alp, Dv.ALPHA_DDOT: d * wzp**2 * alpp}
     par = {P.I_x: P.A * eps * Ix, P.I_y: P.A * eps * Iy, P.I_z: P.A * eps * Iz,
-           P.C: P.A * C, P.K_y: g**2 * Iy * wzp**2 * P.A * eps, P.T_tilde: 0}
+           P.C: P.A * C, P.K_y: g**2 * Iy * wzp**2 * P.A * eps, P.T_tilde: 0,
+           Dv.C_Y: 0}
     scale = {"omega_x": P.A * eps * wzp**2, "omega_y": P.A * eps * wzp**2,
              "alpha": P.A * eps * Iy * wzp**2}
     rows = []

@@ -36,7 +36,8 @@ from dualspin.model import eom
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import omega_z_prime
 
-N_PARAMS = 8  # A, C, I_r, K_y, Ix, Iy, Iz, T~ (the order of eom.Params)
+N_PARAMS = 9  # A, C, I_r, K_y, Ix, Iy, Iz, T~, c_y (the order of eom.Params)
+_TORQUE = 7  # column of T~
 N_STATE = 6  # omega_x, omega_y, omega_z, omega_s, alpha, alpha_dot (a compile-time constant)
 SUCCESS, STEP_TOO_SMALL, NON_FINITE, MAX_STEPS = 0, 1, 2, 3
 STATUS = {
@@ -92,7 +93,7 @@ class BatchResult(NamedTuple):
 
 @numba.njit(inline="always", **_JIT)
 def _rhs(p, y, out):
-    _rhs_core(y, p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], out)
+    _rhs_core(y, p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], out)
 
 
 @numba.njit(inline="always", **_JIT)
@@ -261,6 +262,39 @@ def _one(p, y0, t, rtol, atol, max_steps, out):
     return SUCCESS, n_steps, nfev, j
 
 
+@numba.njit(**_JIT)
+def _switched(p, y0, t, until, rtol, atol, max_steps, out):
+    """As :func:`_one` with the torque p[7] on for t < until, then off (two segments, as
+    :func:`dualspin.model.integrate.torque_segments`)."""
+    m = t.shape[0]
+    if until >= t[m - 1]:
+        return _one(p, y0, t, rtol, atol, max_steps, out)
+    off = p.copy()
+    off[_TORQUE] = 0.0
+    if until <= t[0]:
+        return _one(off, y0, t, rtol, atol, max_steps, out)
+    n1 = 0
+    while t[n1] < until:
+        n1 += 1
+    keep = n1 + 1 if t[n1] == until else n1  # samples of the first segment in t
+    t1 = np.empty(n1 + 1)
+    t1[:n1] = t[:n1]
+    t1[n1] = until
+    o1 = np.empty((N_STATE, n1 + 1))
+    status, steps, nfev, j = _one(p, y0, t1, rtol, atol, max_steps, o1)
+    out[:, :min(j, keep)] = o1[:, :min(j, keep)]
+    if status != SUCCESS:
+        return status, steps, nfev, min(j, keep)
+    t2 = np.empty(m - keep + 1)
+    t2[0] = until
+    t2[1:] = t[keep:]
+    o2 = np.empty((N_STATE, t2.shape[0]))
+    status, steps2, nfev2, j2 = _one(off, o1[:, n1].copy(), t2, rtol, atol, max_steps - steps, o2)
+    filled = max(j2 - 1, 0)
+    out[:, keep:keep + filled] = o2[:, 1:1 + filled]
+    return status, steps + steps2, nfev + nfev2, keep + filled
+
+
 _RHS_DIGEST = hashlib.sha256(
     "".join(inspect.getsource(f) for f in (eom.rhs_core, eom.inertia_momentum)).encode()
 ).hexdigest()
@@ -276,11 +310,11 @@ def _make_kernel(rhs_digest: str):
     """
 
     @numba.njit(parallel=True, cache=True, **_JIT)
-    def kernel(params, y0, t, rtol, atol, max_steps, out, status, n_steps, nfev):
+    def kernel(params, y0, t, until, rtol, atol, max_steps, out, status, n_steps, nfev):
         for i in numba.prange(y0.shape[0]):
             # t has one row per case, or one row shared by all
-            status[i], n_steps[i], nfev[i], filled = _one(
-                params[i], y0[i], t[i % t.shape[0]], rtol, atol, max_steps, out[i])
+            status[i], n_steps[i], nfev[i], filled = _switched(
+                params[i], y0[i], t[i % t.shape[0]], until[i], rtol, atol, max_steps, out[i])
             out[i, :, filled:] = np.nan  # not reached: the trajectory failed
         return rhs_digest
 
@@ -301,11 +335,13 @@ def _array(value, key: str, ndim: tuple[int, ...]) -> np.ndarray:
 
 
 def solve_batch(params, y0, t_eval, rtol: float = 1e-10, atol: float = 1e-12,
-                max_steps: int = 10_000_000, threads: int | None = None) -> BatchResult:
+                max_steps: int = 10_000_000, threads: int | None = None,
+                until=None) -> BatchResult:
     """Integrate the full equations (Eqs 7-11) for n cases at once; failures are flagged.
 
-    ``params`` (n, 8) rows [A, C, I_r, K_y, Ix, Iy, Iz, T~] in SI units (see
-    :func:`params_from_cases`); ``y0`` (n, 6) initial states (omega_x, omega_y, omega_z,
+    ``params`` (n, 9) rows [A, C, I_r, K_y, Ix, Iy, Iz, T~, c_y] in SI units (see
+    :func:`params_from_cases`); ``until`` (n,) the times [s] the torques stop (default: never;
+    :func:`until_from_cases`); ``y0`` (n, 6) initial states (omega_x, omega_y, omega_z,
     omega_s, alpha, alpha_dot); ``t_eval`` (m,) times [s] shared by all cases or (n, m) one
     row per case (:func:`t_from_tau`), strictly increasing, each row integrated from its
     first to its last time. ``rtol``, ``atol`` and the method are those of
@@ -322,6 +358,9 @@ def solve_batch(params, y0, t_eval, rtol: float = 1e-10, atol: float = 1e-12,
         raise ParameterError("params", f"must have shape ({n}, {N_PARAMS}), got {params.shape}")
     if y0.shape[1] != N_STATE:
         raise ParameterError("y0", f"must have {N_STATE} columns, got {y0.shape[1]}")
+    until = np.full(n, np.inf) if until is None else np.asarray(until, dtype=float)
+    if until.shape != (n,) or np.any(np.isnan(until)):
+        raise ParameterError("until", f"must be {n} times (inf: never), got shape {until.shape}")
     t = t.reshape(1, -1) if t.ndim == 1 else t
     if t.shape[0] not in (1, n) or t.shape[1] < 1:
         raise ParameterError("t_eval", f"must have shape (m,) or ({n}, m), got {t.shape}")
@@ -344,8 +383,8 @@ def solve_batch(params, y0, t_eval, rtol: float = 1e-10, atol: float = 1e-12,
     # trajectories differ in cost (gamma, rates, a shared machine): hand them out one by one
     chunksize = numba.set_parallel_chunksize(1)
     try:
-        compiled_for = _kernel(params, y0, t, float(rtol), float(atol), max_steps, out, status,
-                               n_steps, nfev)
+        compiled_for = _kernel(params, y0, t, until, float(rtol), float(atol), max_steps, out,
+                               status, n_steps, nfev)
     finally:
         numba.set_parallel_chunksize(chunksize)
         numba.set_num_threads(previous)
@@ -366,8 +405,13 @@ def integrate_batch(params, y0, t_eval, rtol: float = 1e-10, atol: float = 1e-12
 
 
 def params_from_cases(cases: Sequence[Case]) -> np.ndarray:
-    """(n, 8) parameter rows [A, C, I_r, K_y, Ix, Iy, Iz, T~] of the cases."""
+    """(n, 9) parameter rows [A, C, I_r, K_y, Ix, Iy, Iz, T~, c_y] of the cases."""
     return np.array([eom.Params.of(c) for c in cases], dtype=float).reshape(-1, N_PARAMS)
+
+
+def until_from_cases(cases: Sequence[Case]) -> np.ndarray:
+    """(n,) times [s] at which the cases' rotor torques stop (inf: never)."""
+    return np.array([c.torque_until for c in cases], dtype=float)
 
 
 def y0_from_cases(cases: Sequence[Case]) -> np.ndarray:

@@ -11,8 +11,11 @@ and Lagrange's equations for the quasi-coordinates omega, the rotor angle and al
 
     dH/dt + omega x H = 0                                           (Eqs 7-9)
     I_r (omega_s' + omega_z') = T~                                  (Eq 10)
-    Iy (alpha'' + omega_y') + K_y alpha + D (wx c - wz s)(wx s + wz c) = 0   (Eq 11)
+    Iy (alpha'' + omega_y') + K_y alpha + D (wx c - wz s)(wx s + wz c) = -c_y alpha'   (Eq 11)
 
+with the beam's torsional damping -c_y alpha' as generalised force on alpha (beyond the paper,
+which has c_y = 0): dE/dt = T~ omega_s - c_y alpha'^2 while H stays constant in inertial
+space. Together,
 i.e. M(q) qdd = f(q, qd, T~) with qdd = (omega_x', omega_y', omega_z', omega_s', alpha'').
 The printed Eqs 8 and 9 differ from this in three terms (see ``results/derivation``).
 :mod:`dualspin.audit.derivation` derives the same equations symbolically; the tests tie both.
@@ -39,10 +42,17 @@ class Params(NamedTuple):
     Iy: float
     Iz: float
     T: float  # rotor torque T~ of Eq 10
+    c_y: float = 0.0  # torsional damping of the beam [N m s/rad], generalised force -c_y alpha'
 
     @classmethod
     def of(cls, case: Case) -> Params:
-        return cls(case.A, case.C, case.I_r, case.K_y, case.Ix, case.Iy, case.Iz, case.rotor_torque)
+        """The case's numbers while its rotor torque acts (t < ``case.torque_until``)."""
+        return cls(case.A, case.C, case.I_r, case.K_y, case.Ix, case.Iy, case.Iz,
+                   case.rotor_torque, case.c_y)
+
+    def torque_off(self) -> Params:
+        """The same craft after its rotor torque has been switched off."""
+        return self._replace(T=0.0)
 
 
 def initial_state(case: Case) -> np.ndarray:
@@ -95,12 +105,12 @@ def forcing(y, p: Params) -> np.ndarray:
             -(wz * hx - wx * hz),
             -jdot_z - (wx * hy - wy * hx),
             p.T,
-            -p.K_y * a - D * (wx * c - wz * s) * (wx * s + wz * c),
+            -p.K_y * a - D * (wx * c - wz * s) * (wx * s + wz * c) - p.c_y * ad,
         ]
     )
 
 
-def rhs_core(y, A, C, Ir, Ky, Ix, Iy, Iz, T, out):
+def rhs_core(y, A, C, Ir, Ky, Ix, Iy, Iz, T, cy, out):
     """Closed-form solution of M qdd = f written into ``out`` (plain floats; numba-able).
 
     ``y`` may carry a quaternion (x, y, z, w; platform -> inertial) in y[6:10]; its
@@ -116,7 +126,7 @@ def rhs_core(y, A, C, Ir, Ky, Ix, Iy, Iz, T, out):
     fx = -ad * D * (-s2 * wx - c2 * wz) - (wy * hz - wz * hy)
     fy = -(wz * hx - wx * hz)
     fz = -ad * D * (-c2 * wx + s2 * wz) - (wx * hy - wy * hx) - T
-    fa = -Ky * a - D * (wx * c - wz * s) * (wx * s + wz * c)
+    fa = -Ky * a - D * (wx * c - wz * s) * (wx * s + wz * c) - cy * ad
     det = jxx * jzz - jxz * jxz
     dwx = (jzz * fx - jxz * fz) / det
     dwz = (jxx * fz - jxz * fx) / det
@@ -158,6 +168,16 @@ def energy(y, p: Params):
     kin = 0.5 * (jxx * wx**2 + 2 * jxz * wx * wz + jzz * wz**2 + p.A * wy**2)
     kin = kin + 0.5 * p.I_r * (ws + wz) ** 2 + p.Iy * wy * ad + 0.5 * p.Iy * ad**2
     return kin + 0.5 * p.K_y * a**2
+
+
+def power(y, p: Params):
+    """dE/dt = T~ omega_s - c_y alpha'^2 [W]: the work rate of the non-conservative forces."""
+    return p.T * np.asarray(y[3], dtype=float) - p.c_y * np.asarray(y[5], dtype=float) ** 2
+
+
+def rotor_momentum(y, p: Params):
+    """The rotor's axial angular momentum h_a = I_r (omega_s + omega_z) [N m s] (Eq 10)."""
+    return p.I_r * (np.asarray(y[3], dtype=float) + np.asarray(y[2], dtype=float))
 
 
 def quat_rotate(q, v):

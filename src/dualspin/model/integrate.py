@@ -69,6 +69,28 @@ def estimate_seconds(case: Case, t_end: float, integrator: Integrator = Integrat
     return evals * SECONDS_PER_EVAL
 
 
+def torque_segments(case: Case, t_eval: np.ndarray) -> list[tuple[eom.Params, np.ndarray]]:
+    """[(params, times)]: the torque acts while t < ``case.torque_until``, then is off.
+
+    The switch is a discontinuity of the right-hand side, so an integration of a case whose
+    torque stops inside (t_eval[0], t_eval[-1]) runs in two segments, the switch time ending
+    the first and starting the second.
+    """
+    p, u = eom.Params.of(case), case.torque_until
+    if u <= t_eval[0]:
+        return [(p.torque_off(), t_eval)]
+    if u >= t_eval[-1]:
+        return [(p, t_eval)]
+    return [(p, np.append(t_eval[t_eval < u], u)),
+            (p.torque_off(), np.insert(t_eval[t_eval > u], 0, u))]
+
+
+def join_segments(t_eval: np.ndarray, until: float, first: np.ndarray, second: np.ndarray):
+    """States on ``t_eval`` from the two segments of :func:`torque_segments` (last axis time)."""
+    keep = first.shape[-1] if np.any(t_eval == until) else first.shape[-1] - 1
+    return np.concatenate([first[..., :keep], second[..., 1:]], axis=-1)
+
+
 def integrate_state(
     case: Case,
     t_eval,
@@ -84,7 +106,6 @@ def integrate_state(
     y0 = eom.initial_state(case)
     if attitude:
         y0 = np.concatenate([y0, [0.0, 0.0, 0.0, 1.0]])
-    p = eom.Params.of(case)
     fun = eom.rhs
     if progress is not None:
 
@@ -92,19 +113,23 @@ def integrate_state(
             progress(t)
             return eom.rhs(t, y, p)
 
-    sol = solve_ivp(
-        fun,
-        (float(t_eval[0]), float(t_eval[-1])),
-        y0,
-        method=integrator.method,
-        t_eval=t_eval,
-        rtol=integrator.rtol,
-        atol=integrator.atol,
-        args=(p,),
-    )
-    if not sol.success:
-        raise DualspinError(f"integration failed ({integrator.method}): {sol.message}")
-    y = sol.y
+    parts = []
+    for p, t in torque_segments(case, t_eval):
+        sol = solve_ivp(
+            fun,
+            (float(t[0]), float(t[-1])),
+            y0,
+            method=integrator.method,
+            t_eval=t,
+            rtol=integrator.rtol,
+            atol=integrator.atol,
+            args=(p,),
+        )
+        if not sol.success:
+            raise DualspinError(f"integration failed ({integrator.method}): {sol.message}")
+        parts.append(sol.y)
+        y0 = sol.y[:, -1]
+    y = parts[0] if len(parts) == 1 else join_segments(t_eval, case.torque_until, *parts)
     if attitude:
         y[6:10] /= np.linalg.norm(y[6:10], axis=0)
     return y

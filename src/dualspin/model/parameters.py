@@ -5,12 +5,14 @@ A case is a YAML file of this shape (SI units):
 .. code-block:: yaml
 
     spacecraft: {A: 600.0, C: 1000.0, I_r: 200.0, K_y: 523.0, L: 1.5}  # kg m^2, N m/rad, m
+    # optional in spacecraft: c_y: 0.0, the beam's torsional damping [N m s/rad]
     tip:
       inertia: [26.5, 21.2, 21.2]     # Ix, Iy, Iz about the tip's centre of mass, kg m^2
       # or instead: shape: {k1: 0.0, k2: -0.25, mass: 20.0, density: 100.0, model: box}
     initial: {omega: [0.1, 0.0, 0.15], omega_s: 50.0, alpha: 0.1, alpha_dot: 0.0}  # rad/s, rad
     epsilon: 0.01
-    rotor_torque: 0.0                 # N m, the T~ of Eq 10
+    rotor_torque: 0.0                 # N m, the T~ of Eq 10, or {value: 5.0, until: 300.0}
+                                      # (constant while t < until [s], then 0)
 
 ``A`` and ``C`` are the satellite's principal inertias [Is] = diag(A, A, C) including the
 tip (undeformed) but not the rotor about its spin axis (Eq 4); ``I_r`` is the rotor's
@@ -32,6 +34,8 @@ from dualspin.model.shapes import MODEL_NAMES, shape_k, tip_inertia, triangle_vi
 
 _TOP = {"name", "spacecraft", "tip", "initial", "epsilon", "rotor_torque"}
 _SPACECRAFT = ("A", "C", "I_r", "K_y", "L")
+_DAMPING = "c_y"  # optional spacecraft key
+_TORQUE = {"value", "until"}
 _SHAPE = {"k1", "k2", "mass", "density", "model"}
 _INITIAL = {"omega", "omega_s", "alpha", "alpha_dot"}
 EPSILON_RANGE = (1e-6, 1.0)  # accepted epsilon; any value in it gives the same physics
@@ -80,6 +84,15 @@ def _epsilon(value) -> float:
     return eps
 
 
+def _rotor_torque(value) -> tuple[float, float]:
+    """(T~, until) from ``rotor_torque: T`` or ``rotor_torque: {value: T, until: t}``."""
+    if not isinstance(value, dict):
+        return _number(value, "rotor_torque"), math.inf
+    m = _mapping(value, "rotor_torque", _TORQUE, {"value"})
+    until = _number(m["until"], "rotor_torque.until", positive=True) if "until" in m else math.inf
+    return _number(m["value"], "rotor_torque.value"), until
+
+
 def _vector3(value, key: str, positive: bool = False) -> tuple[float, float, float]:
     if not isinstance(value, list | tuple) or len(value) != 3:
         raise ParameterError(key, f"must be a list of 3 numbers, got {value!r}")
@@ -115,6 +128,8 @@ class Case:
     alpha_dot0: float
     epsilon: float = 0.01
     rotor_torque: float = 0.0
+    torque_until: float = math.inf  # [s]; the torque is 0 from then on
+    c_y: float = 0.0  # the beam's torsional damping [N m s/rad]
     name: str = "case"
     shape: TipShape | None = field(default=None, compare=False)
 
@@ -123,8 +138,11 @@ class Case:
     def from_dict(cls, data: dict, name: str = "case") -> Case:
         """Validate a parsed case mapping; raise :class:`ParameterError` naming the key."""
         data = _mapping(data, "", _TOP, {"spacecraft", "tip", "initial", "epsilon"})
-        sc = _mapping(data["spacecraft"], "spacecraft", set(_SPACECRAFT), set(_SPACECRAFT))
+        sc = _mapping(data["spacecraft"], "spacecraft", {*_SPACECRAFT, _DAMPING},
+                      set(_SPACECRAFT))
         vals = {k: _number(sc[k], f"spacecraft.{k}", positive=True) for k in _SPACECRAFT}
+        vals[_DAMPING] = _number(sc.get(_DAMPING, 0.0), f"spacecraft.{_DAMPING}", nonneg=True)
+        torque, until = _rotor_torque(data.get("rotor_torque", 0.0))
         tip = _mapping(data["tip"], "tip", {"inertia", "shape"}, set())
         if ("inertia" in tip) == ("shape" in tip):
             raise ParameterError("tip", "give exactly one of 'inertia' or 'shape'")
@@ -165,7 +183,8 @@ class Case:
             alpha0=_number(ini["alpha"], "initial.alpha"),
             alpha_dot0=_number(ini.get("alpha_dot", 0.0), "initial.alpha_dot"),
             epsilon=eps,
-            rotor_torque=_number(data.get("rotor_torque", 0.0), "rotor_torque"),
+            rotor_torque=torque,
+            torque_until=until,
             name=str(data.get("name", name)),
             shape=shape,
         )
@@ -190,7 +209,7 @@ class Case:
         """The case as a YAML-ready mapping (inertias explicit)."""
         return {
             "name": self.name,
-            "spacecraft": {k: getattr(self, k) for k in _SPACECRAFT},
+            "spacecraft": {k: getattr(self, k) for k in (*_SPACECRAFT, _DAMPING)},
             "tip": {"inertia": [self.Ix, self.Iy, self.Iz]},
             "initial": {
                 "omega": list(self.omega0),
@@ -199,7 +218,8 @@ class Case:
                 "alpha_dot": self.alpha_dot0,
             },
             "epsilon": self.epsilon,
-            "rotor_torque": self.rotor_torque,
+            "rotor_torque": self.rotor_torque if math.isinf(self.torque_until)
+            else {"value": self.rotor_torque, "until": self.torque_until},
         }
 
     def with_tip(self, Ix: float, Iy: float, Iz: float) -> Case:
