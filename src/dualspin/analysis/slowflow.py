@@ -1,0 +1,220 @@
+"""The averaged slow flow of a spin-up or a damped craft: one equation for the nutation energy.
+
+Beyond the paper (T~ = 0, c_y = 0). Exactly, along every solution of the full equations
+(:mod:`dualspin.model.eom`): |H| = H is constant, the rotor's axial momentum
+h_a = I_r (omega_s + omega_z) grows at T~ (Eq 10), and dE/dt = T~ omega_s - c_y alpha'^2.
+The least energy the craft can have at given (H, h_a) is that of the steady spin about z
+(omega_x = omega_y = alpha = 0, H along z, platform rate Omega_0 = (H - h_a) / C),
+
+    E_0(H, h_a) = (H - h_a)^2 / (2 C) + h_a^2 / (2 I_r),
+
+(the least when the platform spins slower than H/A, a relative maximum of E otherwise),
+and the nutation energy E_n = E - E_0(H, h_a) is an exact function of the state. With
+dE_0/dt = T~ (h_a / I_r - Omega_0) it obeys, exactly,
+
+    dE_n/dt = T~ (Omega_0 - omega_z) - c_y alpha'^2.
+
+Averaging the right-hand side over the zero-torque, undamped motion at the current (H, h_a)
+-- the nutation mode of the equations linearised about the steady spin, x = (omega_x,
+omega_y, alpha, alpha') = Re(a v e^{i lambda t}) -- both terms and E_n itself are quadratic
+forms in x (to second order in the nutation, with omega_z from |H| = H):
+
+    E_n             = x.Q x / 2,   Q from E_2 - Omega_0 (H_x^2 + H_y^2) / (2 H)
+    Omega_0 - w_z   = x.P x / 2,   P from ((H_x^2 + H_y^2)/(2H) - D alpha w_x + D Omega_0 alpha^2)/C
+    alpha'^2        = x.R x / 2,
+    H_x^2 + H_y^2   = x.N x / 2,
+
+whose averages over a period are <x.M x / 2> = |a|^2 Re(v^H M v) / 4. Their ratios are
+amplitude-free, so the slow flow is the linear one-dimensional equation
+
+    d E_n / dt = (T~ p(h_a) - c_y q(h_a)) E_n,   p = <P>/<Q>, q = <R>/<Q>       (averaged)
+
+with h_a = h_a(0) + T~ min(t, until), i.e. d ln E_n / d h_a = p - (c_y / T~) q during a
+spin-up and a time constant 1 / (c_y q) of E_n for a free damped craft. The nutation angle
+follows at constant |H| from theta_rms^2 = <H_x^2 + H_y^2> / H^2 = n(h_a) E_n / H^2,
+n = <N>/<Q>. The sign of E_n near the steady spin is the energy-sink criterion: positive
+(dissipation removes nutation) when Omega_0 < H/A, negative (dissipation feeds it) when
+the platform spins faster than H/A.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import NamedTuple
+
+import numpy as np
+import pandas as pd
+from numpy.polynomial import Chebyshev
+
+from dualspin.errors import DualspinError, ParameterError
+from dualspin.model import eom
+from dualspin.model.parameters import Case
+
+_X, _Y, _ALPHA, _ALPHA_DOT = range(4)  # components of the linear state x
+
+
+class SteadySpin(NamedTuple):
+    """The relative equilibrium at (H, h_a): platform rate Omega_0 about z, alpha = 0."""
+
+    H: float
+    h_a: float
+
+    def omega_0(self, p: eom.Params) -> float:
+        """Omega_0 = (H - h_a) / C."""
+        return (self.H - self.h_a) / p.C
+
+
+def least_energy(p: eom.Params, H, h_a):
+    """E_0(H, h_a) = (H - h_a)^2 / (2C) + h_a^2 / (2 I_r) [J], the steady spin's energy."""
+    H, h_a = np.asarray(H, dtype=float), np.asarray(h_a, dtype=float)
+    return (H - h_a) ** 2 / (2.0 * p.C) + h_a**2 / (2.0 * p.I_r)
+
+
+def nutation_energy(y, p: eom.Params):
+    """E_n = E - E_0(|H|, h_a) [J] of states y (6, ...): exact, no averaging."""
+    H = np.linalg.norm(eom.angular_momentum(y, p), axis=0)
+    return eom.energy(y, p) - least_energy(p, H, eom.rotor_momentum(y, p))
+
+
+def linear_matrix(p: eom.Params, spin: SteadySpin) -> np.ndarray:
+    """G of x' = G x: Eqs 7, 8, 11 linearised about the steady spin (with damping c_y).
+
+    Rows of M (omega_x', omega_y', alpha'') = F, M = [[A, 0, 0], [0, A, Iy], [0, Iy, Iy]]:
+    F_x = -(H - A W) w_y + W (D + Iy) alpha',  F_y = (H - A W) w_x + D W^2 alpha,
+    F_alpha = -D W w_x + (D W^2 - K_y) alpha - c_y alpha', W = Omega_0, D = Ix - Iz.
+    """
+    W, H, D = spin.omega_0(p), spin.H, p.Ix - p.Iz
+    M = np.array([[p.A, 0.0, 0.0], [0.0, p.A, p.Iy], [0.0, p.Iy, p.Iy]])
+    F = np.array([
+        [0.0, -(H - p.A * W), 0.0, W * (D + p.Iy)],
+        [H - p.A * W, 0.0, D * W * W, 0.0],
+        [-D * W, 0.0, D * W * W - p.K_y, -p.c_y],
+    ])
+    acc = np.linalg.solve(M, F)
+    return np.array([acc[0], acc[1], [0.0, 0.0, 0.0, 1.0], acc[2]])
+
+
+def quadratic_forms(p: eom.Params, spin: SteadySpin) -> dict[str, np.ndarray]:
+    """Q, P, R, N (4x4, symmetric) of E_n, Omega_0 - omega_z, alpha'^2, H_x^2 + H_y^2."""
+    W, H, D = spin.omega_0(p), spin.H, p.Ix - p.Iz
+    hx = np.array([p.A, 0.0, -D * W, 0.0])  # H_x = A w_x - D W alpha (first order)
+    hy = np.array([0.0, p.A, 0.0, p.Iy])  # H_y = A w_y + Iy alpha'
+    N = 2.0 * (np.outer(hx, hx) + np.outer(hy, hy))
+    e2 = np.zeros((4, 4))  # E_2 - D W^2 alpha^2 / 2 with the cross terms of Eq 4
+    e2[_X, _X] = e2[_Y, _Y] = p.A
+    e2[_Y, _ALPHA_DOT] = e2[_ALPHA_DOT, _Y] = p.Iy
+    e2[_ALPHA_DOT, _ALPHA_DOT] = p.Iy
+    e2[_ALPHA, _ALPHA] = p.K_y - D * W * W
+    Q = e2 - W * N / (2.0 * H)
+    P = N / (2.0 * H)
+    P[_ALPHA, _X] -= D
+    P[_X, _ALPHA] -= D
+    P[_ALPHA, _ALPHA] += 2.0 * D * W
+    R = np.zeros((4, 4))
+    R[_ALPHA_DOT, _ALPHA_DOT] = 2.0
+    return {"Q": Q, "P": P / p.C, "R": R, "N": N}
+
+
+class Mode(NamedTuple):
+    """The nutation mode at a steady spin and the averages of the slow flow per unit E_n."""
+
+    frequency: float  # lambda [rad/s] (body-frame nutation rate)
+    vector: np.ndarray  # v (4,), complex, x = Re(a v e^{i lambda t})
+    p: float  # <Omega_0 - omega_z> / E_n [1/(N m s)]
+    q: float  # <alpha'^2> / E_n [1/(kg m^2)]
+    n: float  # <H_x^2 + H_y^2> / E_n [kg m^2]
+    sign: float  # sign of E_n on the mode: +1 sink stabilises, -1 it destabilises
+
+
+def nutation_mode(p: eom.Params, spin: SteadySpin) -> Mode:
+    """The undamped nutation mode: of the two oscillations, the one whose angular momentum
+    H_x^2 + H_y^2 per unit |E_n| is the larger (the torsion mode carries little H)."""
+    G = linear_matrix(p._replace(c_y=0.0), spin)
+    lam, vec = np.linalg.eig(G)
+    forms = quadratic_forms(p, spin)
+    best = None
+    for k in np.flatnonzero(lam.imag > 0):
+        v = vec[:, k]
+        avg = {name: float(np.real(np.conj(v) @ M @ v)) for name, M in forms.items()}
+        if abs(lam[k].real) > 1e-9 * abs(lam[k]):
+            raise DualspinError(f"linearised motion is unstable at h_a = {spin.h_a}: {lam[k]}")
+        weight = avg["N"] / abs(avg["Q"])
+        if best is None or weight > best[0]:
+            best = (weight, lam[k].imag, v, avg)
+    if best is None:
+        raise DualspinError(f"no oscillatory mode at h_a = {spin.h_a}")
+    _, freq, v, avg = best
+    Q = avg["Q"]
+    return Mode(freq, v, avg["P"] / Q, avg["R"] / Q, avg["N"] / Q, math.copysign(1.0, Q))
+
+
+def rate(p: eom.Params, spin: SteadySpin, torque: float) -> float:
+    """d ln|E_n| / dt = T~ p - c_y q of the averaged flow [1/s]."""
+    m = nutation_mode(p, spin)
+    return torque * m.p - p.c_y * m.q
+
+
+def mode_state(case: Case, theta: float) -> Case:
+    """The case with its initial state on the nutation mode (no free torsion) about its own
+    steady spin (same |H| and h_a to first order), rms nutation angle theta [rad], omega_x
+    at its peak."""
+    p = eom.Params.of(case)
+    y0 = eom.initial_state(case)
+    spin = SteadySpin(float(np.linalg.norm(eom.angular_momentum(y0, p))),
+                      float(eom.rotor_momentum(y0, p)))
+    m = nutation_mode(p, spin)
+    v = m.vector / m.vector[_X]
+    N = quadratic_forms(p, spin)["N"]
+    # theta_rms^2 = |a|^2 Re(v^H N v) / (4 H^2)
+    x = np.real(2.0 * theta * spin.H / math.sqrt(float(np.real(np.conj(v) @ N @ v))) * v)
+    W = spin.omega_0(p)
+    return replace(case, omega0=(float(x[_X]), float(x[_Y]), W),
+                   omega_s0=spin.h_a / case.I_r - W, alpha0=float(x[_ALPHA]),
+                   alpha_dot0=float(x[_ALPHA_DOT]))
+
+
+def slow_flow(case: Case, t, nodes: int = 12) -> pd.DataFrame:
+    """The averaged flow on the times t [s] from the case's initial state.
+
+    While the torque acts, h_a = h_a(0) + T~ t and ln(E_n / E_n(0)) = int (p - (c_y / T~) q)
+    dh_a, integrated exactly on a Chebyshev interpolant of the integrand (``nodes`` mode
+    evaluations over the h_a range); afterwards h_a is fixed and E_n changes at the constant
+    rate -c_y q. Columns: t, h_a, nutation_energy (E_n), theta_rms [rad], rate
+    (d ln|E_n|/dt).
+    """
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size < 1 or np.any(np.diff(t) <= 0) or t[0] < 0:
+        raise ParameterError("t", "must be a strictly increasing 1-D grid of times >= 0")
+    p = eom.Params.of(case)
+    y0 = eom.initial_state(case)
+    H = float(np.linalg.norm(eom.angular_momentum(y0, p)))
+    h0 = float(eom.rotor_momentum(y0, p))
+    e0 = float(nutation_energy(y0, p))
+    T, c = case.rotor_torque, case.c_y
+    on = np.minimum(t, case.torque_until)  # time under torque
+    ha = h0 + T * on
+
+    def averages(h):
+        m = nutation_mode(p, SteadySpin(H, float(h)))
+        return m.p, m.q, m.n
+
+    if T != 0.0 and ha[-1] != h0:
+        domain = sorted((h0, float(ha[-1])))
+        x = np.polynomial.chebyshev.chebpts1(nodes)
+        table = np.array([averages(h) for h in np.polynomial.polyutils.mapdomain(
+            x, [-1.0, 1.0], domain)])
+        cheb = [Chebyshev(np.polynomial.chebyshev.chebfit(x, table[:, k], nodes - 1),
+                          domain=domain) for k in range(3)]
+        log_ratio = (cheb[0] - (c / T) * cheb[1]).integ(lbnd=h0)(ha)
+        p_t, q_t, n_t = (f(ha) for f in cheb)
+    else:
+        p_t, q_t, n_t = (np.full(t.shape, v) for v in averages(h0))
+        log_ratio = -c * q_t * on  # no torque: h_a fixed throughout
+    log_ratio = log_ratio - c * q_t * (t - on)  # after the switch: h_a fixed
+    en = e0 * np.exp(log_ratio)
+    torque = np.where(t < case.torque_until, T, 0.0)
+    return pd.DataFrame({
+        "t": t, "h_a": ha, "nutation_energy": en, "theta_rms": np.sqrt(n_t * en) / H,
+        "rate": torque * p_t - c * q_t,
+    })
