@@ -331,11 +331,22 @@ def _subprocess(argv, **kwargs):
                             **kwargs)
 
 
-def test_exit_codes_in_a_real_process(tmp_path):
-    p = _subprocess(["simulate", str(PAPER), "--t-end", "1e8", "--dt", "0.01", "--out",
-                     str(tmp_path / "x.csv")])
+@pytest.mark.parametrize(("argv", "flag"), [
+    (["--t-end", "1e8", "--dt", "0.01", "--out", "{tmp}/x.csv"], "--t-end"),
+    (["--t-end", "10", "--dt", "0.01", "--out", "/proc/x.csv"], "--out"),
+])
+def test_refused_within_a_second_in_a_real_process(argv, flag, tmp_path):
+    """Checked before scipy and pandas are even imported: well under a second of CPU time
+    (wall time on a shared machine says little)."""
+    import resource
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    p = _subprocess(["simulate", str(PAPER), *(a.format(tmp=tmp_path) for a in argv)])
     _, err = p.communicate(timeout=60)
-    assert p.returncode == 2 and len(err.splitlines()) == 1 and "--t-end" in err
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    assert p.returncode == 2 and len(err.splitlines()) == 1
+    assert err.startswith(f"dualspin: error: {flag}:")
+    assert (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime) < 1.0
 
 
 def test_ctrl_c_exits_130_and_leaves_nothing(tmp_path):
@@ -352,3 +363,22 @@ def test_ctrl_c_exits_130_and_leaves_nothing(tmp_path):
     assert err.strip().splitlines()[-1] == "dualspin: interrupted; no output written"
     assert "Traceback" not in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_progress_bar_only_on_a_terminal(tmp_path, monkeypatch):
+    import io
+
+    import dualspin.cli as cli
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    monkeypatch.setattr(cli, "PROGRESS_AFTER", 0.0)  # show it even for this short run
+    argv = ["simulate", str(PAPER), "--t-end", "2", "--dt", "0.5", "--out", str(tmp_path / "x.csv")]
+    for stream, shown in ((Terminal(), True), (io.StringIO(), False)):
+        monkeypatch.setattr(sys, "stderr", stream)
+        assert main(argv) == 0
+        text = stream.getvalue()
+        assert ("integrating: 100%" in text) == shown, text
+        assert text.splitlines()[-1].startswith("dualspin: wrote ")

@@ -20,14 +20,18 @@ import re
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 import dualspin
 from dualspin.errors import DualspinError, ParameterError, SingularParameterError
 from dualspin.io import TABLE_SUFFIXES, atomic_paths, check_output_path, save_table
-from dualspin.model.parameters import Case, load_case
+
+if TYPE_CHECKING:  # scipy and pandas are imported after the flags are checked
+    import pandas as pd
+
+    from dualspin.model.parameters import Case
 
 EXIT_USAGE, EXIT_INTERRUPTED = 2, 130
 MAX_ROWS = 2_000_000  # default --max-rows: 2e6 rows x 20 columns x 8 B = 320 MB in memory
@@ -135,6 +139,7 @@ def _warn(message: str) -> None:
 
 def _load(args) -> Case:
     """The case, with Eq 14 quantities finite; realisability warnings on stderr."""
+    from dualspin.model.parameters import load_case
     from dualspin.model.scaling import require_finite
 
     case = load_case(args.case)
@@ -358,6 +363,8 @@ def _add_kbm(sub) -> None:
 
 
 def _kbm(args) -> None:
+    import pandas as pd
+
     from dualspin.model.integrate import time_grid
 
     if args.coefficients == (args.out is not None):

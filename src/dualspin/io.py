@@ -8,11 +8,14 @@ import os
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from dualspin.errors import ParameterError
+
+if TYPE_CHECKING:  # pandas is imported where used, so the command line starts fast
+    import pandas as pd
 
 TABLE_SUFFIXES = (".csv", ".parquet")
 _UMASK = os.umask(0)
@@ -102,6 +105,8 @@ def write_table(df: pd.DataFrame, path: str | Path, key: str = "--out") -> None:
 
 
 def read_table(path: str | Path) -> pd.DataFrame:
+    import pandas as pd
+
     path = Path(path)
     return pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
 

@@ -29,9 +29,9 @@ omega_t = |(omega_x, omega_y)| are constant, and so is
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from dualspin.errors import ParameterError
 from dualspin.model import eom
@@ -39,11 +39,16 @@ from dualspin.model.integrate import QUAT_COLUMNS, STATE_COLUMNS
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import from_barred
 
+if TYPE_CHECKING:  # pandas is imported where used, so the command line starts fast
+    import pandas as pd
+
 DEFAULT_BORESIGHT = (1.0, 0.0, 0.0)  # a payload looking along platform x, normal to the spin axis
 
 
 def _rows(data, columns: Sequence[str], what: str) -> np.ndarray:
     """Rows of a DataFrame (by column name) or of an array (first axis) as floats."""
+    import pandas as pd
+
     if isinstance(data, pd.DataFrame):
         missing = [c for c in columns if c not in data.columns]
         if missing:
@@ -91,6 +96,8 @@ def angular_momentum_inertial(data, case: Case) -> np.ndarray:
     ``data`` is a table from ``simulate(..., attitude=True)`` or a (10, N) state array
     (six states, then the quaternion x, y, z, w, platform -> inertial).
     """
+    import pandas as pd
+
     if isinstance(data, pd.DataFrame):
         q = _rows(data, QUAT_COLUMNS, "data")
     else:

@@ -4,15 +4,17 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
-from scipy.integrate import solve_ivp
 
 from dualspin.errors import DualspinError, ParameterError, is_number
 from dualspin.model import eom
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import barred, omega_z_prime, to_barred
+
+if TYPE_CHECKING:  # pandas and scipy are imported where used: the command line starts fast
+    import pandas as pd
 
 METHODS = ("DOP853", "RK45", "Radau", "LSODA", "BDF")
 STATE_COLUMNS = ("omega_x", "omega_y", "omega_z", "omega_s", "alpha", "alpha_dot")  # Eqs 7-11
@@ -102,6 +104,8 @@ def integrate_state(
 
     ``progress``, if given, is called with the time of every right-hand-side evaluation
     (it does not change the result)."""
+    from scipy.integrate import solve_ivp
+
     t_eval = np.asarray(t_eval, dtype=float)
     y0 = eom.initial_state(case)
     if attitude:
@@ -137,6 +141,8 @@ def integrate_state(
 
 def trajectory_table(case: Case, t, y) -> pd.DataFrame:
     """Tidy table of a trajectory: SI states, Eq 14 barred states and the invariants."""
+    import pandas as pd
+
     p = eom.Params.of(case)
     tau, yb = to_barred(case, t, y[:6])
     H = eom.angular_momentum(y, p)
