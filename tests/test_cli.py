@@ -266,6 +266,10 @@ def test_run_time_estimate_scales_with_the_case():
     assert estimate_seconds(case, 200.0) == pytest.approx(2 * base)
     assert estimate_seconds(replace(case, K_y=100 * case.K_y), 100.0) > 2 * base
     assert 1e4 < estimate_seconds(case, 1e6) < 1e5  # 9 h measured for this run
+    # a rotor spun up by T~ precesses faster (omega_z' grows with I_r (omega_s + omega_z))
+    spun = replace(case, rotor_torque=200.0)
+    assert estimate_seconds(spun, 100.0) > 1.5 * base
+    assert estimate_seconds(replace(spun, torque_until=1.0), 100.0) == pytest.approx(base, rel=0.03)
 
 
 def test_success_summary_and_no_progress_off_terminal(tmp_path, capsys):

@@ -153,11 +153,16 @@ def _kbm_solution(case: Case, variant: str, flag: str = "case"):
     """The KBM solution of a case, or a one-line refusal naming the case key."""
     from dualspin import kbm
 
-    if case.rotor_torque != 0.0:
-        raise ParameterError(
-            "rotor_torque", f"is {case.rotor_torque:g} N m, but the KBM solution assumes a free "
-            f"rotor (T~ = 0 in Eq 10); integrate the case with 'dualspin simulate' instead"
-            + (f" (or pass {flag})" if flag != "case" else ""))
+    assumptions = (  # case key, value, unit, what the closed form assumes
+        ("rotor_torque", case.rotor_torque, "N m", "a free rotor (T~ = 0 in Eq 10)"),
+        ("spacecraft.c_y", case.c_y, "N m s/rad", "an undamped beam (c_y = 0 in Eq 11)"),
+    )
+    for key, value, unit, assumed in assumptions:
+        if value != 0.0:
+            raise ParameterError(
+                key, f"is {value:g} {unit}, but the KBM solution assumes {assumed}; integrate "
+                "the case with 'dualspin simulate' instead"
+                + (f" (without the KBM overlays: {flag})" if flag != "case" else ""))
     try:
         return kbm.solve_case(case, variant)
     except SingularParameterError as exc:

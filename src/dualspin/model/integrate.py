@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -11,7 +12,7 @@ import numpy as np
 from dualspin.errors import DualspinError, ParameterError, is_number
 from dualspin.model import eom
 from dualspin.model.parameters import Case
-from dualspin.model.scaling import barred, omega_z_prime, to_barred
+from dualspin.model.scaling import omega_z_prime, to_barred
 
 if TYPE_CHECKING:  # pandas and scipy are imported where used: the command line starts fast
     import pandas as pd
@@ -62,11 +63,14 @@ def time_grid(t_end: float, dt: float, key: str = "t_end", step_key: str = "dt")
 
 def estimate_seconds(case: Case, t_end: float, integrator: Integrator = Integrator()) -> float:
     """Rough run time [s] of :func:`integrate_state` over [0, t_end] from the case's
-    frequencies: the fastest of the precession omega_z' (Eq 14), the torsion gamma omega_z'
-    and the body rate |omega| sets the step count (calibrated for DOP853, see
-    :data:`EVALS_PER_RADIAN`)."""
-    wzp = abs(omega_z_prime(case))
-    rate = max(wzp, barred(case).gamma * wzp, float(np.linalg.norm(case.omega0)))
+    frequencies: the fastest of the precession omega_z' = h / A (Eq 14; the rotor's axial
+    momentum h = I_r (omega_s + omega_z) changes at the rate T~ by Eq 10, so its largest
+    value over the run counts), the torsion gamma omega_z' = sqrt(K_y / Iy) and the body
+    rate |omega| sets the step count (calibrated for DOP853, see :data:`EVALS_PER_RADIAN`)."""
+    h0 = case.I_r * (case.omega_s0 + case.omega0[2])
+    h_end = h0 + case.rotor_torque * min(t_end, case.torque_until)
+    precession = max(abs(h0), abs(h_end)) / case.A
+    rate = max(precession, math.sqrt(case.K_y / case.Iy), float(np.linalg.norm(case.omega0)))
     evals = t_end * rate * EVALS_PER_RADIAN * (1e-10 / integrator.rtol) ** 0.125
     return evals * SECONDS_PER_EVAL
 
