@@ -59,6 +59,11 @@ pointing:
 
 peer:                                       # the same craft in Basilisk (extra `peer`)
   enabled: auto                             # auto: run when Basilisk is installed
+  cases:                                    # free, damped (1 % torsion damping), spun up + damped
+    - config/cases/paper_eq63.yaml
+    - config/cases/far_box.yaml
+    - config/cases/paper_damped.yaml
+    - config/cases/spinup_paper.yaml
   t_end: 120.0                              # s per compared run
   sample: 0.5                               # s between compared samples
   method: RKF78                             # RK4 needs steps ~3e-4 s for 1e-8 rad/s: minutes

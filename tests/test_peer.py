@@ -43,15 +43,20 @@ def test_mapping_gives_the_same_invariants_at_t0(case):
 
 
 @needs_basilisk
-@pytest.mark.parametrize("torque", [0.0, 5.0])
-def test_short_run_agrees_and_conserves(case, torque):
-    c = dataclasses.replace(case, rotor_torque=torque)
+@pytest.mark.parametrize(
+    ("torque", "until", "c_y"),
+    [(0.0, np.inf, 0.0), (5.0, np.inf, 0.0), (5.0, 2.5, 0.0), (0.0, np.inf, 2.1), (5.0, 2.5, 2.1)],
+)
+def test_short_run_agrees_and_keeps_the_balance_laws(case, torque, until, c_y):
+    """Free, torqued (also switched off inside the run), damped: the same states in both
+    codes, |H| conserved, and the same change of T + V (the work of T~ and of c_y)."""
+    c = dataclasses.replace(case, rotor_torque=torque, torque_until=until, c_y=c_y)
     run = peer.run(c, 5.0, 0.5, "RKF78", 1e-11)
     _, s = peer.compare(c, run, TIGHT)
     assert s["max_rate_diff"] < 1e-8
     assert s["drift"]["basilisk"]["H_norm"] < 1e-11
-    if torque:  # the rotor torque does work: T + V changes, identically in both codes
-        assert s["drift"]["basilisk"]["energy"] > 1e-4
+    if torque or c_y:  # work is done: T + V changes, identically in both codes
+        assert s["drift"]["basilisk"]["energy"] > 1e-6
     assert abs(s["drift"]["basilisk"]["energy"] - s["drift"]["dualspin"]["energy"]) < 1e-9
 
 

@@ -12,11 +12,12 @@ if PEER["enabled"] == "auto":
         )
 else:
     PEER_ON = bool(PEER["enabled"])
+PEER_CASES = {Path(p).stem: p for p in PEER["cases"]}
 
 
 rule peer_case:
     input:
-        case=lambda w: VALIDATION_CASES[w.case],
+        case=lambda w: PEER_CASES[w.case],
     output:
         table="results/peer/{case}_diff.parquet",
         summary="results/peer/{case}.json",
@@ -40,8 +41,8 @@ rule peer_case:
 
 rule fig_peer:
     input:
-        tables=expand("results/peer/{case}_diff.parquet", case=VALIDATION_CASES),
-        summaries=expand("results/peer/{case}.json", case=VALIDATION_CASES),
+        tables=expand("results/peer/{case}_diff.parquet", case=PEER_CASES),
+        summaries=expand("results/peer/{case}.json", case=PEER_CASES),
         style=STYLE,
     output:
         pdf="results/figures/fig_peer.pdf",

@@ -265,6 +265,12 @@ properties:
         description: run the peer check (auto = when Basilisk is installed)
         enum: [auto, true, false]
         default: auto
+      cases:
+        description: case files built in Basilisk and compared (free, damped, torqued)
+        type: array
+        minItems: 1
+        items: {type: string, pattern: "\\.ya?ml$"}
+        default: [config/cases/paper_eq63.yaml, config/cases/far_box.yaml]
       t_end: {type: number, exclusiveMinimum: 0, default: 120.0,
               description: "s, length of each compared run"}
       sample: {type: number, exclusiveMinimum: 0, default: 0.5,

@@ -63,11 +63,10 @@ class PeerRun:
 
 
 def _torque_schedule(case: Case) -> list[tuple[float, float]]:
-    """(start time, rotor torque) segments of the case's rotor torque."""
-    until = getattr(case, "rotor_torque_until", None)
-    if until is None or not np.isfinite(until):
+    """(start time, rotor torque) segments: T~ while t < ``torque_until``, then 0."""
+    if not np.isfinite(case.torque_until):
         return [(0.0, case.rotor_torque)]
-    return [(0.0, case.rotor_torque), (float(until), 0.0)]
+    return [(0.0, case.rotor_torque), (float(case.torque_until), 0.0)]
 
 
 def run(
@@ -95,7 +94,10 @@ def run(
     step = setting if method == "RK4" else sample
     n_sample = round(sample / step)
     if method == "RK4" and abs(n_sample * step - sample) > 1e-12 * sample:
-        raise ParameterError("peer.rk4_dt", f"{step} must divide the sample step {sample}")
+        raise ParameterError("peer.ladder", f"RK4 step {step} must divide peer.sample {sample}")
+    for start, _ in _torque_schedule(case)[1:]:
+        if abs(start / step - round(start / step)) > 1e-9:
+            raise ParameterError("rotor_torque.until", f"{start} must be a multiple of {step} s")
     sim = SimulationBaseClass.SimBaseClass()
     proc = sim.CreateNewProcess("dynamics")
     proc.addTask(sim.CreateNewTask("task", macros.sec2nano(step)))
@@ -130,7 +132,7 @@ def run(
         case.alpha0,
         case.alpha_dot0,
         case.K_y,
-        getattr(case, "c_y", 0.0),
+        case.c_y,
     )
     torque_payload = messaging.ArrayMotorTorqueMsgPayload()
     torque_payload.motorTorque = [case.rotor_torque]
