@@ -27,7 +27,8 @@ def case():
 
 
 def random_inputs(n: int, seed: int = 0):
-    """Random regular barred parameters and initial states (alpha' != 0: beta_a != 0)."""
+    """Random barred parameters and initial states (alpha' != 0: beta_a != 0), no exact
+    singularity; some are near-singular (pass max_first_order=None to keep them)."""
     rng = np.random.default_rng(seed)
     bar = {"Ix": rng.uniform(1, 6, n), "Iy": rng.uniform(1, 6, n), "Iz": rng.uniform(1, 6, n),
            "C": rng.uniform(0.5, 2, n), "gamma": rng.uniform(0.1, 2.5, n),
@@ -103,7 +104,7 @@ def test_linearisation_closed_form_and_first_order_shifts():
 @pytest.mark.parametrize("variant", kbm.VARIANTS)
 def test_coefficients_agree_with_symbolic(variant):
     bar, ini = random_inputs(40, seed=1)
-    sol = kbm.solve(bar, ini, variant)
+    sol = kbm.solve(bar, ini, variant, max_first_order=None)
     c = sol.constants
     args = [c["a"], c["b"], c["e"], c["beta_x"], c["beta_a"], bar["gamma"], bar["Ix"],
             bar["Iy"], bar["Iz"], bar["C"]]
@@ -126,13 +127,13 @@ def test_vectorised_equals_scalar_loop():
     grid_ini = {k: v.reshape(3, 4) for k, v in ini.items()}
     tau = np.linspace(0, 50, 7)
     for variant in kbm.VARIANTS:
-        vec = kbm.solve(grid, grid_ini, variant)
+        vec = kbm.solve(grid, grid_ini, variant, max_first_order=None)
         ev = vec.evaluate(tau)
         assert ev["wx_bar"].shape == (3, 4, 7)
         for i in range(3):
             for j in range(4):
                 one = kbm.solve({k: v[i, j] for k, v in grid.items()},
-                                {k: v[i, j] for k, v in grid_ini.items()}, variant)
+                                {k: v[i, j] for k, v in grid_ini.items()}, variant, None)
                 for n, v in one.coefficients.items():
                     assert vec.coefficients[n][i, j] == pytest.approx(float(v), rel=1e-14,
                                                                       abs=1e-15)
@@ -168,7 +169,7 @@ def test_masks_flag_exactly_the_singular_points():
     ini = {"wx": 0.6, "wy": 0.1, "wz": 0.9, "alpha": 0.1, "alpha_p": 0.02}
     expected = np.array([True, True, True, False, False, False, False, False])
     for variant in kbm.VARIANTS:
-        sol = kbm.solve(bar, ini, variant)
+        sol = kbm.solve(bar, ini, variant, max_first_order=None)
         np.testing.assert_array_equal(sol.mask, expected)
         reason = sol.reason
         # (improved: at gamma = 0 the linearised torsion frequency is 0 too, also reported)
@@ -189,6 +190,84 @@ def test_solve_case_raises_on_a_singular_case(case):
         kbm.solve_case(res, "derived")
 
 
+def test_near_singular_points_are_masked():
+    """gamma = 1 + 1e-9: no exact zero, but the first-order terms dwarf the zeroth order."""
+    bar = {"Ix": 4.4, "Iy": 3.5, "Iz": 3.5, "C": 5 / 3, "gamma": np.array([1.0 + 1e-9, 0.3]),
+           "epsilon": 0.01}
+    ini = {"wx": 0.6, "wy": 0.1, "wz": 0.9, "alpha": 0.1, "alpha_p": 0.02}
+    for variant in kbm.VARIANTS:
+        raw = kbm.solve(bar, ini, variant, max_first_order=None)
+        assert not np.any(raw.mask)
+        assert kbm.first_order_ratio(raw)[0] > 1e12
+        sol = kbm.solve(bar, ini, variant)
+        np.testing.assert_array_equal(sol.mask, [True, False])
+        assert list(sol.reason) == [kbm.REASONS[128], ""]
+        assert np.isnan(sol.coefficients["Omega_x1"][0])
+        assert np.isnan(kbm.first_order_ratio(sol)[0])
+        # a threshold is a threshold: above the ratio of the point, it is kept
+        r = float(kbm.first_order_ratio(raw)[0])
+        assert not kbm.solve(bar, ini, variant, max_first_order=2 * r).mask[0]
+
+
+def test_first_order_ratio_grows_towards_the_resonance():
+    dg = np.array([0.3, 0.1, 1e-2, 1e-3, 1e-4, 1e-6])
+    bar = {"Ix": 4.4, "Iy": 3.5, "Iz": 3.5, "C": 5 / 3, "gamma": np.concatenate([1 - dg, 1 + dg]),
+           "epsilon": 0.01}
+    ini = {"wx": 0.6, "wy": 0.1, "wz": 0.9, "alpha": 0.1, "alpha_p": 0.02}
+    for variant in kbm.VARIANTS:
+        r = kbm.first_order_ratio(kbm.solve(bar, ini, variant, max_first_order=None))
+        for side in (r[:6], r[6:]):
+            assert np.all(np.diff(side) > 0)
+            # eps / |gamma - 1|^2 close to the resonance
+            assert side[-1] / side[-2] == pytest.approx(1e4, rel=0.05)
+
+
+def test_first_order_ratio_by_hand(case):
+    sol = kbm.solve_case(case, "printed")
+    c, k = sol.constants, sol.coefficients
+    top = max(abs(float(v)) for v in k.values())
+    zeroth = max(float(c["a"] + abs(c["f_x"])), float(c["a"] + abs(c["f_y"])),
+                 abs(float(c["b"])), float(c["e"]))
+    assert float(kbm.first_order_ratio(sol)) == pytest.approx(case.epsilon * top / zeroth,
+                                                              rel=1e-14)
+    zero = kbm.solve({"Ix": 4.4, "Iy": 3.5, "Iz": 3.5, "C": 5 / 3, "gamma": 0.3,
+                      "epsilon": 0.01}, {"wx": 0.0, "wy": 0.0, "wz": 0.0, "alpha": 0.0,
+                                         "alpha_p": 0.0})
+    assert float(kbm.first_order_ratio(zero)) == 0.0 and not zero.mask
+
+
+def test_paper_case_is_not_near_singular(case):
+    for variant in kbm.VARIANTS:
+        sol = kbm.solve_case(case, variant)
+        assert not sol.mask
+        assert float(kbm.first_order_ratio(sol)) < 0.05 * kbm.MAX_FIRST_ORDER
+
+
+def test_near_singular_criterion_marks_where_the_closed_form_fails(case):
+    """Against the full equations over tau in [0, 100]: gamma = 0.9 (ratio 0.8 > 0.5) is
+    masked and its closed form is off by more than the amplitude; gamma = 0.6 (0.03) is kept
+    and within 10 %."""
+    bar, ini = barred(case), barred_initial(case)
+    for g, masked in ((0.9, True), (0.6, False)):
+        c = case_from_barred(dataclasses.replace(bar, gamma=g), ini, case.epsilon, case.A,
+                             case.I_r)
+        assert bool(kbm.solve(barred(c), barred_initial(c), "derived").mask) is masked
+        df = simulate_tau(c, 100.0, 0.1)
+        err = max_error(kbm.solve_case(c, "derived", max_first_order=None), df)
+        amp = max(float(np.max(np.abs(df[v]))) for v in ("wx_bar", "wy_bar"))
+        assert (err > amp) if masked else (err < 0.1 * amp)
+
+
+def test_solve_case_raises_near_the_resonance(case):
+    bar, ini = barred(case), barred_initial(case)
+    res = case_from_barred(dataclasses.replace(bar, gamma=1.0 + 1e-9), ini, case.epsilon,
+                           case.A, case.I_r)
+    with pytest.raises(SingularParameterError, match="near_singular"):
+        kbm.solve_case(res, "derived")
+    with pytest.raises(ParameterError, match="max_first_order"):
+        kbm.solve_case(case, "derived", max_first_order=0.0)
+
+
 def test_bad_inputs():
     bar, ini = random_inputs(3)
     with pytest.raises(ParameterError, match="variant"):
@@ -207,7 +286,7 @@ def test_bad_inputs():
 @pytest.mark.parametrize("variant", ["derived", "improved"])
 def test_initial_conditions_matched_exactly(variant):
     bar, ini = random_inputs(30, seed=5)
-    sol = kbm.solve(bar, ini, variant)
+    sol = kbm.solve(bar, ini, variant, max_first_order=None)
     ev = sol.evaluate(0.0)
     # round-off of eps * (sum of coefficients that cancel at tau = 0); near gamma = 1 they
     # are large (gamma = 1.0017 is among these points: coefficients up to 3e7)
@@ -219,7 +298,7 @@ def test_initial_conditions_matched_exactly(variant):
 
 def test_printed_initial_mismatch_is_first_order():
     bar, ini = random_inputs(30, seed=5)
-    sol = kbm.solve(bar, ini, "printed")
+    sol = kbm.solve(bar, ini, "printed", max_first_order=None)
     err = np.abs(sol.evaluate(0.0)["wx_bar"] - ini["wx"]) / bar["epsilon"]
     assert np.median(err) > 1e-3  # an O(eps) mismatch, not round-off
 
@@ -278,7 +357,7 @@ def test_initial_constants_reproduce_the_state():
     np.testing.assert_allclose(acx + fx * ecx / e, ini["wx"], rtol=1e-13)
     np.testing.assert_allclose(asx + bar["gamma"] * fx * esx / e, ini["wy"], rtol=1e-13)
     np.testing.assert_allclose(-bar["gamma"] * esx, ini["alpha_p"], rtol=1e-13)
-    sol = kbm.solve(bar, ini)
+    sol = kbm.solve(bar, ini, max_first_order=None)
     np.testing.assert_allclose(sol.constants["a"], a, rtol=1e-13)
     np.testing.assert_allclose(sol.constants["e"], e, rtol=1e-13)
     np.testing.assert_allclose(sol.constants["a"] * np.cos(sol.constants["beta_x"]), acx,

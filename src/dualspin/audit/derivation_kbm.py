@@ -890,7 +890,7 @@ def numeric_tie(n: int = 50, seed: int = 0) -> dict:
            "alpha": rng.normal(0, 0.1, n), "alpha_p": rng.normal(0, 0.1, n)}
     worst = 0.0
     for v in kbm.VARIANTS:
-        sol = kbm.solve(bar, ini, v)
+        sol = kbm.solve(bar, ini, v, max_first_order=None)
         c = sol.constants
         args = [c["a"], c["b"], c["e"], c["beta_x"], c["beta_a"], bar["gamma"], bar["Ix"],
                 bar["Iy"], bar["Iz"], bar["C"]]

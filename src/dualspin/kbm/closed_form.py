@@ -46,6 +46,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import reduce
 
 import numpy as np
 
@@ -71,7 +72,10 @@ REASONS = {
     16: "nu_a=0 (zero tip phase rate)",
     32: "complex linearised frequencies (unstable linearisation)",
     64: "1 - eps*Iy <= 0 (singular mass matrix)",
+    128: "near_singular",
 }
+#: default of ``max_first_order`` in :func:`solve` (see there)
+MAX_FIRST_ORDER = 0.5
 
 
 # -- inputs ----------------------------------------------------------------------------
@@ -299,22 +303,60 @@ class KBMSolution:
         }
 
 
-def solve(bar, init, variant: str = "derived") -> KBMSolution:
+def first_order_ratio(sol: KBMSolution) -> np.ndarray:
+    """Size of the first-order terms against the zeroth order (Eqs 22-25 vs 38-41), per point.
+
+    r = eps max|Omega| / Z, the max over all coefficients of Eqs 38-41 (Omega_x0..x6,
+    Omega_y0..y6, Omega_z0..z3, A0..A2) and Z = max(a + |f_x|, a + |f_y|, |b|, e), the
+    largest zeroth-order amplitude (Eqs 22-25) of the barred state, in which the expansion
+    is ordered. r = 0 where every coefficient is 0, inf where only Z is; NaN where the
+    solution is masked. Paper case (Eq 63): r = 0.020 (printed), 0.011 (derived); it grows
+    like eps / |gamma - 1|^2 towards the gamma = 1 resonance.
+    """
+    c = sol.constants
+    top = reduce(np.maximum, (np.abs(sol.coefficients[n]) for n in COEFFICIENT_NAMES))
+    a = c["a"]
+    zeroth = reduce(np.maximum, (a + np.abs(c["f_x"]), a + np.abs(c["f_y"]), np.abs(c["b"]),
+                                 c["e"]))
+    num = c["epsilon"] * top
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(num == 0.0, 0.0, num / zeroth)
+
+
+def solve(bar, init, variant: str = "derived",
+          max_first_order: float | None = MAX_FIRST_ORDER) -> KBMSolution:
     """Constants and coefficients of a KBM variant, broadcast over parameters and states.
 
     ``bar``: a :class:`~dualspin.model.scaling.Barred` or a mapping with (array) values for
     Ix, Iy, Iz, C, gamma, epsilon; ``init``: a :class:`~dualspin.model.scaling.BarredInitial` or
     a mapping wx, wy, wz, alpha, alpha_p (barred initial state, alpha_p = d alpha/d tau).
     Singular points are masked (NaN values, ``reason`` set), never raised.
+
+    ``max_first_order``: points where :func:`first_order_ratio` exceeds it are masked too
+    (reason "near_singular"); None masks only the exact zeros of the denominators. The
+    default 0.5: a first-order expansion is only useful while its first-order terms are
+    small against the zeroth order; with a ratio r the omitted second-order terms are of
+    relative size ~r^2, at r = 0.5 already half the first-order correction itself. Measured
+    against the full equations (Eq 62 parameters with gamma varied, tau in [0, 100],
+    ``derived``): r = 0.011 at gamma = 0.3 gives a max error of 8 % of the wx, wy amplitude,
+    r = 0.18 (gamma = 0.8) 34 %, r = 0.81 (gamma = 0.9) 220 %, worse than no correction. So
+    0.5 masks where the closed form is no perturbation solution at all (|gamma - 1| below
+    ~0.12 there) and leaves everything of a usable size; pass a smaller fraction for a
+    stricter cut.
     """
     if variant not in VARIANTS:
         raise ParameterError("variant", f"must be one of {VARIANTS}, got {variant!r}")
+    if max_first_order is not None and not (
+            isinstance(max_first_order, int | float) and not isinstance(max_first_order, bool)
+            and max_first_order > 0):
+        raise ParameterError("max_first_order", f"must be a number > 0 or None, got "
+                                                f"{max_first_order!r}")
     p, s = _arrays(bar, PARAMETER_KEYS, "bar"), _arrays(init, INITIAL_KEYS, "init")
     shape = _shape(p, s)
     if np.any(p["epsilon"] <= 0.0):
         raise ParameterError("bar.epsilon", "must be > 0 everywhere")
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return _solve(p, s, variant, shape)
+        return _solve(p, s, variant, shape, max_first_order)
 
 
 class _Basics:
@@ -422,7 +464,7 @@ def _xi_terms(k: _Basics, variant, K, x2, y2, x3, y3, x4, y4, x5, y5, x6, y6):
     return x0, x1
 
 
-def _solve(p, s, variant, shape) -> KBMSolution:
+def _solve(p, s, variant, shape, max_first_order) -> KBMSolution:
     k = _Basics(p, s)
     xi1, psi1, nu_x, nu_a, kappa, lin_ok = _rates(k, p, variant)
     flags = _flags(p, variant, nu_a, lin_ok)
@@ -451,6 +493,11 @@ def _solve(p, s, variant, shape) -> KBMSolution:
                  "nu_torsion": nu_a, "epsilon": k.eps}
     del k
     flags = np.broadcast_to(flags, shape)
+    if max_first_order is not None:
+        raw = KBMSolution(variant, constants, coefficients, flags != 0, flags)
+        far = ~(first_order_ratio(raw) <= max_first_order) & (flags == 0)
+        if np.any(far):
+            flags = flags | np.where(far, np.uint8(128), np.uint8(0))
     mask = flags != 0
     bad = bool(np.any(mask))
     for dct in (coefficients, constants):
@@ -462,9 +509,10 @@ def _solve(p, s, variant, shape) -> KBMSolution:
     return KBMSolution(variant, constants, coefficients, mask, flags, params)
 
 
-def solve_case(case: Case, variant: str = "derived") -> KBMSolution:
+def solve_case(case: Case, variant: str = "derived",
+               max_first_order: float | None = MAX_FIRST_ORDER) -> KBMSolution:
     """:func:`solve` for one dimensional case (scalar); raises SingularParameterError."""
-    sol = solve(barred(case), barred_initial(case), variant)
+    sol = solve(barred(case), barred_initial(case), variant, max_first_order)
     if bool(sol.mask):
         raise SingularParameterError(
             f"KBM solution ({variant}) of case {case.name!r} is singular: {sol.reason[()]} "
