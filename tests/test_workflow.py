@@ -109,7 +109,9 @@ def test_sweep_outputs(run):
     minimum = json.loads((run / "results/sweep/minimum.json").read_text())
     assert minimum["paper"] == {"k2": -0.25, "inertia": [26.5, 21.2, 21.2]}
     num = pd.read_parquet(run / "results/sweep/numerical_map.parquet")
-    assert len(num) == 9 and (num["status"] == "").all()
+    # only the near-singular band at the gamma = 1 resonance is masked
+    assert len(num) == 9 and set(num["status"]) <= {"", "near_singular"}
+    assert ((num.gamma - 1).abs()[num["status"] != ""] < 0.05).all()
     off = (num.gamma - 1).abs() > 0.2  # away from the gamma = 1 resonance
     assert off.sum() >= 4
     assert (num.err_derived[off] < num.err_unperturbed[off]).all()
