@@ -149,10 +149,13 @@ def _load(args) -> Case:
     return case
 
 
-def _kbm_solution(case: Case, variant: str, flag: str = "case"):
-    """The KBM solution of a case, or a one-line refusal naming the case key."""
+def _kbm_solution(case: Case, variant: str, skip_flag: str | None = None):
+    """The KBM solution of a case, or a one-line refusal naming the case key (and the flag
+    ``skip_flag`` that does without it, if the command has one)."""
     from dualspin import kbm
 
+    hint = (f"; pass {skip_flag} to record without the KBM overlays" if skip_flag
+            else "; integrate the case with 'dualspin simulate' instead")
     assumptions = (  # case key, value, unit, what the closed form assumes
         ("rotor_torque", case.rotor_torque, "N m", "a free rotor (T~ = 0 in Eq 10)"),
         ("spacecraft.c_y", case.c_y, "N m s/rad", "an undamped beam (c_y = 0 in Eq 11)"),
@@ -160,14 +163,12 @@ def _kbm_solution(case: Case, variant: str, flag: str = "case"):
     for key, value, unit, assumed in assumptions:
         if value != 0.0:
             raise ParameterError(
-                key, f"is {value:g} {unit}, but the KBM solution assumes {assumed}; integrate "
-                "the case with 'dualspin simulate' instead"
-                + (f" (without the KBM overlays: {flag})" if flag != "case" else ""))
+                key, f"is {value:g} {unit}, but the KBM solution assumes {assumed}{hint}")
     try:
         return kbm.solve_case(case, variant)
     except SingularParameterError as exc:
         raise ParameterError("spacecraft.K_y", f"{exc} (K_y sets gamma; see 'dualspin check')"
-                             ) from None
+                             f"{hint}") from None
 
 
 def _summary(paths, rows: int, seconds: float, extra: str = "") -> None:
@@ -256,7 +257,7 @@ def _simulate(args) -> None:
     with_kbm = "--rrd" in outputs and not args.no_kbm
     if with_kbm:
         for variant in kbm.VARIANTS:
-            _kbm_solution(case, variant, flag="--no-kbm")
+            _kbm_solution(case, variant, skip_flag="--no-kbm")
     estimate = estimate_seconds(case, args.t_end, integ)
     if estimate > 60 * args.max_minutes:
         raise ParameterError("--t-end", f"estimated run time {_duration(estimate)} for "
