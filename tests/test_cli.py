@@ -386,3 +386,25 @@ def test_progress_bar_only_on_a_terminal(tmp_path, monkeypatch):
         text = stream.getvalue()
         assert ("integrating: 100%" in text) == shown, text
         assert text.splitlines()[-1].startswith("dualspin: wrote ")
+
+
+def test_near_resonance_refused_unless_asked(tmp_path, capsys):
+    """gamma = 0.95: inside the band where the first-order terms are not small."""
+    wzp = (50.0 + 0.15) * 200.0 / 600.0
+    path = _case(tmp_path, spacecraft__K_y=(0.95 * wzp) ** 2 * 21.2)
+    out = tmp_path / "k.csv"
+    assert main(["kbm", str(path), "--out", str(out)]) == 2
+    err = _err(capsys)[-1]
+    assert err.startswith("dualspin: error: spacecraft.K_y:") and "gamma = 0.95" in err
+    assert "near_singular" in err and "< gamma <" in err and "--allow-near-resonance" in err
+    assert not out.exists()
+    assert main(["kbm", str(path), "--out", str(out), "--allow-near-resonance"]) == 0
+    assert np.all(np.isfinite(pd.read_csv(out).to_numpy()))
+    capsys.readouterr()
+    assert main(["check", str(path)]) == 0
+    assert any("near_singular" in w for w in json.loads(capsys.readouterr().out)["warnings"])
+    args = ["simulate", str(path), "--t-end", "0.5", "--dt", "0.25", "--out",
+            str(tmp_path / "x.csv"), "--rrd", str(tmp_path / "x.rrd")]
+    assert main(args) == 2
+    assert "--no-kbm" in _err(capsys)[-1]
+    assert main([*args, "--allow-near-resonance"]) == 0

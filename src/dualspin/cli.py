@@ -73,6 +73,12 @@ def _add_case(p) -> None:
                    "spacecraft')")
 
 
+def _add_kbm_guard(p) -> None:
+    p.add_argument("--allow-near-resonance", action="store_true",
+                   help="evaluate the closed form even where its first-order terms are not small "
+                   "against the zeroth order (near the gamma = 1 resonance)")
+
+
 def _add_limits(p) -> None:
     p.add_argument("--max-rows", type=float, default=MAX_ROWS,
                    help="refuse to start when the output table would have more rows")
@@ -149,7 +155,8 @@ def _load(args) -> Case:
     return case
 
 
-def _kbm_solution(case: Case, variant: str, skip_flag: str | None = None):
+def _kbm_solution(case: Case, variant: str, allow_near_resonance: bool = False,
+                  skip_flag: str | None = None):
     """The KBM solution of a case, or a one-line refusal naming the case key (and the flag
     ``skip_flag`` that does without it, if the command has one)."""
     from dualspin import kbm
@@ -165,10 +172,42 @@ def _kbm_solution(case: Case, variant: str, skip_flag: str | None = None):
             raise ParameterError(
                 key, f"is {value:g} {unit}, but the KBM solution assumes {assumed}{hint}")
     try:
-        return kbm.solve_case(case, variant)
+        return kbm.solve_case(case, variant, max_first_order=_limit(allow_near_resonance))
     except SingularParameterError as exc:
-        raise ParameterError("spacecraft.K_y", f"{exc} (K_y sets gamma; see 'dualspin check')"
-                             f"{hint}") from None
+        raise ParameterError("spacecraft.K_y", f"{_resonance(case, variant, exc)}{hint}"
+                             ) from None
+
+
+def _limit(allow_near_resonance: bool) -> float | None:
+    """``max_first_order`` of :func:`dualspin.kbm.solve` for --allow-near-resonance."""
+    from dualspin import kbm
+
+    return None if allow_near_resonance else kbm.MAX_FIRST_ORDER
+
+
+def _resonance(case: Case, variant: str, exc: SingularParameterError) -> str:
+    """Why the closed form refuses a case: gamma, the band of gamma around it where
+    :func:`dualspin.kbm.first_order_ratio` exceeds its limit, and what to do."""
+    from dualspin import kbm
+    from dualspin.model.scaling import barred, barred_initial
+
+    bar = barred(case)
+    grid = bar.gamma * np.exp(np.linspace(-1.0, 1.0, 2001))  # gamma / 2.7 .. 2.7 gamma
+    params = {**{k: getattr(bar, k) for k in kbm.PARAMETER_KEYS}, "gamma": grid}
+    ratio = kbm.first_order_ratio(kbm.solve(params, barred_initial(case), variant, None))
+    inside = ~(ratio <= kbm.MAX_FIRST_ORDER)  # NaN (exactly singular) is inside
+    lo = hi = len(grid) // 2
+    while lo > 0 and inside[lo - 1]:
+        lo -= 1
+    while hi < len(grid) - 1 and inside[hi + 1]:
+        hi += 1
+    text = f"{exc}; K_y sets gamma"
+    if hi > lo:
+        text += (f"; the first-order terms are not small (first_order_ratio > "
+                 f"{kbm.MAX_FIRST_ORDER:g}) for {grid[lo]:.4g} < gamma < {grid[hi]:.4g}")
+    if "near_singular" in str(exc):
+        text += "; --allow-near-resonance evaluates it anyway"
+    return text
 
 
 def _summary(paths, rows: int, seconds: float, extra: str = "") -> None:
@@ -223,6 +262,7 @@ def _add_simulate(sub) -> None:
                    "overlays and errors of the pipeline's recordings")
     s.add_argument("--no-kbm", action="store_true",
                    help="record the numerical solution only (no KBM overlays)")
+    _add_kbm_guard(s)
     _add_limits(s)
     s.add_argument("--max-minutes", type=float, default=MAX_MINUTES,
                    help="refuse to start when the estimated run time is longer")
@@ -257,7 +297,7 @@ def _simulate(args) -> None:
     with_kbm = "--rrd" in outputs and not args.no_kbm
     if with_kbm:
         for variant in kbm.VARIANTS:
-            _kbm_solution(case, variant, skip_flag="--no-kbm")
+            _kbm_solution(case, variant, args.allow_near_resonance, skip_flag="--no-kbm")
     estimate = estimate_seconds(case, args.t_end, integ)
     if estimate > 60 * args.max_minutes:
         raise ParameterError("--t-end", f"estimated run time {_duration(estimate)} for "
@@ -272,18 +312,21 @@ def _simulate(args) -> None:
     with atomic_paths(*outputs.values()) as tmps:
         save_table(df, tmps[0], outputs["--out"].suffix)
         if "--rrd" in outputs:
-            _record(tmps[1], case, df, integ, with_kbm)
+            _record(tmps[1], case, df, integ, with_kbm, args.allow_near_resonance)
     drift = invariant_drift(df)
     _summary(outputs.values(), rows, time.perf_counter() - t0,
              f", |H| drift {drift['H_norm']:.2g}, energy drift {drift['energy']:.2g}")
 
 
-def _record(path: Path, case: Case, df: pd.DataFrame, integ, with_kbm: bool) -> None:
+def _record(path: Path, case: Case, df: pd.DataFrame, integ, with_kbm: bool,
+            allow_near_resonance: bool) -> None:
     """The pipeline's recording of a case (numerical solution with or without overlays)."""
     from dualspin.analysis.validation import compare, recording_inputs
     from dualspin.output.recording import write_recording
 
-    traj, overlays = recording_inputs(compare(case, df)) if with_kbm else (df, None)
+    traj, overlays = df, None
+    if with_kbm:
+        traj, overlays = recording_inputs(compare(case, df, _limit(allow_near_resonance)))
     write_recording(path, case, traj, overlays, properties={"integrator": vars(integ)})
 
 
@@ -343,7 +386,7 @@ def _resonance_warnings(case: Case) -> list[str]:
         try:
             kbm.solve_case(case, variant)
         except SingularParameterError as exc:
-            out.append(f"{exc}; 'dualspin kbm' refuses this case")
+            out.append(f"{_resonance(case, variant, exc)} (checked for 'dualspin kbm')")
     return out
 
 
@@ -365,6 +408,7 @@ def _add_kbm(sub) -> None:
     k.add_argument("--out", help=f"table {TABLE_SUFFIXES}: {', '.join(KBM_COLUMNS)}")
     k.add_argument("--coefficients", action="store_true",
                    help="print the constants and coefficients as JSON instead of a table")
+    _add_kbm_guard(k)
     _add_limits(k)
 
 
@@ -381,7 +425,7 @@ def _kbm(args) -> None:
         tau = time_grid(args.tau_end, args.dtau, key="--tau-end", step_key="--dtau")
     outputs = _outputs(args, ("--out", TABLE_SUFFIXES))
     case = _load(args)
-    sol = _kbm_solution(case, args.variant)
+    sol = _kbm_solution(case, args.variant, args.allow_near_resonance)
     if args.coefficients:
         values = {**sol.constants, **sol.coefficients}
         print(json.dumps({k: float(np.asarray(v)) for k, v in values.items()}, indent=2,

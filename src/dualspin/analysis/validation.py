@@ -115,9 +115,11 @@ def comparison_table(
     return compare(case, add_pointing_columns(num, case, boresight=boresight))
 
 
-def compare(case: Case, num: pd.DataFrame) -> pd.DataFrame:
+def compare(case: Case, num: pd.DataFrame,
+            max_first_order: float | None = kbm.MAX_FIRST_ORDER) -> pd.DataFrame:
     """The comparison table of a numerical trajectory (``simulate(..., attitude=True)`` with
-    pointing columns): KBM (every variant) and unperturbed solutions on its tau grid."""
+    pointing columns): KBM (every variant) and unperturbed solutions on its tau grid
+    (``max_first_order`` as in :func:`dualspin.kbm.solve`)."""
     from dualspin.analysis.pointing import nutation_from_barred, rigid_nutation_angle
 
     tau = num.tau.to_numpy()
@@ -125,7 +127,7 @@ def compare(case: Case, num: pd.DataFrame) -> pd.DataFrame:
     for v in BARRED_COLUMNS:
         out[f"{v}_numerical"] = num[v].to_numpy()
     for variant in kbm.VARIANTS:
-        sol = kbm.solve_case(case, variant)
+        sol = kbm.solve_case(case, variant, max_first_order)
         ev = sol.evaluate(tau)
         for v in BARRED_COLUMNS:
             out[f"{v}_{variant}"] = np.asarray(ev[v])
