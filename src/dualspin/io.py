@@ -111,25 +111,42 @@ def read_table(path: str | Path) -> pd.DataFrame:
     return pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
 
 
-def _jsonable(obj):
+def _jsonable(obj, where: str, non_finite: dict):
+    """Plain JSON types; a non-finite float becomes null and its reason goes to ``non_finite``."""
     if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
+        return {str(k): _jsonable(v, f"{where}/{k}", non_finite) for k, v in obj.items()}
     if isinstance(obj, list | tuple):
-        return [_jsonable(v) for v in obj]
+        return [_jsonable(v, f"{where}/{i}", non_finite) for i, v in enumerate(obj)]
     if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
+        return _jsonable(obj.tolist(), where, non_finite)
     if isinstance(obj, np.generic):
-        return obj.item()
+        return _jsonable(obj.item(), where, non_finite)
     if isinstance(obj, float) and not np.isfinite(obj):
+        non_finite[where or "/"] = f"not a finite number ({obj})"
         return None
     return obj
 
 
+NON_FINITE_KEY = "non_finite"  # top-level key: JSON pointer of each null -> why it is null
+
+
+def to_json(obj) -> str:
+    """Strict JSON text (RFC 8259: no NaN or Infinity). Numpy scalars and arrays become plain
+    numbers and lists; a non-finite float becomes null, and an object gets a top-level
+    ``non_finite`` entry naming each such value (JSON pointer) and what it was. Other
+    containers cannot carry the reason, so a non-finite value in them is an error."""
+    non_finite: dict[str, str] = {}
+    out = _jsonable(obj, "", non_finite)
+    if non_finite:
+        if not isinstance(out, dict) or NON_FINITE_KEY in out:
+            raise ValueError(f"non-finite values at {sorted(non_finite)} cannot be annotated")
+        out[NON_FINITE_KEY] = non_finite
+    return json.dumps(out, indent=2, allow_nan=False) + "\n"
+
+
 def write_json(obj, path: str | Path) -> None:
-    """Write JSON atomically (numpy scalars/arrays converted, non-finite floats -> null)."""
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(_jsonable(obj), indent=2, sort_keys=False) + "\n")
+    """Write :func:`to_json` text atomically: every JSON result goes through here."""
+    write_text(to_json(obj), path)
 
 
 def write_text(text: str, path: str | Path) -> None:

@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 from dualspin import kbm
+from dualspin.analysis import curves
 from dualspin.errors import ParameterError, is_integer
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import barred, barred_initial
@@ -158,20 +159,9 @@ def cut(case: Case, sweep: dict) -> pd.DataFrame:
 def local_minima(k2: np.ndarray, rms: np.ndarray) -> list[dict]:
     """Interior local minima of rms(k2), refined by a parabola through the three samples."""
     out = []
-    for j in range(1, len(k2) - 1):
-        y0, y1, y2 = rms[j - 1], rms[j], rms[j + 1]
-        if not np.all(np.isfinite([y0, y1, y2])) or not (y1 < y0 and y1 <= y2):
-            continue
-        h = k2[j + 1] - k2[j]
-        denom = y0 - 2 * y1 + y2
-        shift = 0.5 * h * (y0 - y2) / denom if denom > 0 else 0.0
-        out.append(
-            {
-                "k2": float(k2[j] + shift),
-                "rms": float(y1 - (y0 - y2) * shift / (4 * h)) if denom > 0 else float(y1),
-                "index": j,
-            }
-        )
+    for j in curves.local_minima(rms):
+        x, y = curves.refine_minimum(k2, rms, j)
+        out.append({"k2": x, "rms": y, "index": j})
     return out
 
 

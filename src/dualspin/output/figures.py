@@ -12,7 +12,7 @@ returns a small dict of what it located or annotated, for the report.
 * :func:`fig_epsilon`: max error vs epsilon (order of accuracy).
 * :func:`fig_pointing`: nutation angle vs tau and the peak-nutation map.
 
-Solutions have one look in every figure (:data:`SOLUTION_STYLES`): numerical black solid,
+Solutions have one look in every figure (:data:`dualspin.output.solutions.SOLUTIONS`): numerical black solid,
 KBM derived / printed / improved in Okabe-Ito blue / vermillion / bluish green, unperturbed
 grey dashed. Figures are built with :class:`matplotlib.figure.Figure` (no pyplot state);
 PNG is rendered by Agg. Output bytes are reproducible: dates and software tags are dropped
@@ -36,8 +36,10 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import LogFormatterSciNotation, LogLocator, MaxNLocator, NullLocator
 
+from dualspin.analysis import curves
 from dualspin.errors import ParameterError
 from dualspin.io import atomic_path
+from dualspin.output.solutions import SOLUTIONS
 
 STYLE = importlib.resources.files("dualspin.output") / "styles" / "paper.mplstyle"
 METADATA = {
@@ -47,15 +49,12 @@ METADATA = {
 SINGLE_COLUMN = 3.5  # in
 DOUBLE_COLUMN = 7.1  # in
 
-SOLUTION_STYLES = {
-    "numerical": {"label": "numerical", "color": "black", "ls": "-", "lw": 1.8, "zorder": 2},
-    "derived": {"label": "KBM, derived", "color": "#0072B2", "ls": "-", "lw": 0.9, "zorder": 5},
-    "printed": {"label": "KBM, as printed", "color": "#D55E00", "ls": "-.", "lw": 0.9,
-                "zorder": 3},
-    "improved": {"label": "KBM, improved", "color": "#009E73", "ls": (0, (5, 1.5)), "lw": 0.9,
-                 "zorder": 4},
-    "unperturbed": {"label": "unperturbed", "color": "0.5", "ls": (0, (2.5, 1.5)), "lw": 0.8,
-                    "zorder": 1},
+LINES = {  # solution -> line style, width, drawing order (colour and label: SOLUTIONS)
+    "numerical": {"ls": "-", "lw": 1.8, "zorder": 2},
+    "derived": {"ls": "-", "lw": 0.9, "zorder": 5},
+    "printed": {"ls": "-.", "lw": 0.9, "zorder": 3},
+    "improved": {"ls": (0, (5, 1.5)), "lw": 0.9, "zorder": 4},
+    "unperturbed": {"ls": (0, (2.5, 1.5)), "lw": 0.8, "zorder": 1},
 }
 KBM_VARIANTS = ("derived", "printed", "improved")
 APPROXIMATIONS = (*KBM_VARIANTS, "unperturbed")
@@ -131,8 +130,11 @@ def _select(df: pd.DataFrame, key: str, **equal) -> pd.DataFrame:
 
 
 def _flag_strings(df: pd.DataFrame, column: str = "flags") -> np.ndarray:
-    """The flag strings ('' = valid); missing values count as valid."""
-    return df[column].fillna("").astype(str).to_numpy()
+    """The flag strings ('' = valid, else the reason); a missing flag is an error."""
+    missing = int(df[column].isna().sum())
+    if missing:
+        raise ParameterError(column, f"{missing} missing values: '' marks a valid point")
+    return df[column].astype(str).to_numpy()
 
 
 def _check_variable(variable: str) -> None:
@@ -191,9 +193,7 @@ def _colorbar(fig: Figure, mappable, ax, label: str) -> None:
 
 
 def _style_kw(name: str, **over) -> dict:
-    s = SOLUTION_STYLES[name]
-    kw = {"color": s["color"], "ls": s["ls"], "lw": s["lw"], "zorder": s["zorder"],
-          "label": s["label"]}
+    kw = {"color": SOLUTIONS[name].color, "label": SOLUTIONS[name].label, **LINES[name]}
     kw.update(over)
     return kw
 
@@ -238,23 +238,6 @@ def _paper_marker(ax) -> Line2D:
     return ax.plot(PAPER_POINT["k1"], PAPER_POINT["k2"], marker="*", ms=7, mfc="white",
                    mec="black", mew=0.6, ls="none", zorder=6,
                    label=r"paper: $(k_1, k_2) = (0, -0.25)$")[0]
-
-
-def _level_crossings(x: np.ndarray, y: np.ndarray, level: float) -> list[float]:
-    """x where the sampled y reaches ``level``: samples equal to it, or a sign change of
-    y - level between neighbours (linear interpolation)."""
-    d = y - level
-    out = [float(x[i]) for i in np.nonzero(d == 0)[0]]
-    ok = np.isfinite(d[:-1]) & np.isfinite(d[1:])
-    for i in np.nonzero(ok & (d[:-1] * d[1:] < 0))[0]:
-        out.append(float(x[i] - d[i] * (x[i + 1] - x[i]) / (d[i + 1] - d[i])))
-    return sorted(out)
-
-
-def _local_minima(x: np.ndarray, y: np.ndarray) -> list[int]:
-    """Indices of strict interior local minima of y among finite neighbours."""
-    return [i for i in range(1, len(y) - 1)
-            if np.isfinite(y[i - 1:i + 2]).all() and y[i] < y[i - 1] and y[i] < y[i + 1]]
 
 
 # -- Fig 3 --------------------------------------------------------------------------------
@@ -387,7 +370,7 @@ def fig4(cut_df: pd.DataFrame, minima: dict, shape_model: str, variant: str, out
 
     resonance_k2 = {}
     for level, key, label, _ in RESONANCES:
-        xs = _level_crossings(x, gam, level)
+        xs = curves.level_crossings(x, gam, level)
         if xs:
             resonance_k2[key] = xs
         for xr in xs:
@@ -402,7 +385,7 @@ def fig4(cut_df: pd.DataFrame, minima: dict, shape_model: str, variant: str, out
     nearest = min(mins, key=lambda m: abs(float(m["k2"]) - paper_k2)) if mins else None
     if mins:
         ax.plot([m["k2"] for m in mins], [m["rms"] for m in mins], ls="none", marker="o", ms=4,
-                mfc="white", mec=SOLUTION_STYLES[variant]["color"], mew=0.9, zorder=6,
+                mfc="white", mec=SOLUTIONS[variant].color, mew=0.9, zorder=6,
                 label="local minima")
         ix, iy, iz = (float(v) for v in nearest["inertia"])
         text = (f"$k_2 = {float(nearest['k2']):.3f}$\n"
@@ -497,7 +480,7 @@ def fig_validity(num_df: pd.DataFrame, map_df: pd.DataFrame, shape_model: str, o
         res = _resonance_curves(ax, G1, G2, gg["gamma"], color=RESONANCE_COLOR_ON_DARK)
         handles.update({h.get_gid(): h for h in res})
         handles["paper"] = _paper_marker(ax)
-        ax.set_title(f"({letter}) {SOLUTION_STYLES[v]['label']}", loc="left")
+        ax.set_title(f"({letter}) {SOLUTIONS[v].label}", loc="left")
         _map_axes(ax)
         ax.set_xlim(K1.min() - dk1, K1.max() + dk1)
         ax.set_ylim(K2.min() - dk2, K2.max() + dk2)
@@ -611,7 +594,7 @@ def fig_epsilon(eps_df: pd.DataFrame, slopes_df: pd.DataFrame, out_pdf, out_png,
             sv = s[(s["window"] == w) & (s["variant"] == v)]["slope"]
             slope = float(sv.iloc[0]) if len(sv) else None
             slopes[w][v] = slope
-            label = SOLUTION_STYLES[v]["label"] + ("" if slope is None else f", slope {slope:.2f}")
+            label = SOLUTIONS[v].label + ("" if slope is None else f", slope {slope:.2f}")
             ax.plot(dv["epsilon"], dv["max_err"], marker=MARKERS[v], ms=3.5,
                     **_style_kw(v, label=label, lw=1.0))
         lo = ew[ew["max_err"] > 0]
@@ -670,7 +653,7 @@ def fig_pointing(pc_df: pd.DataFrame, nut_df: pd.DataFrame, shape_model: str, va
     jmin = int(np.nanargmin(col))
     minimum = {"k1": float(K1[i0, 0]), "k2": float(K2[i0, jmin]),
                "peak_nutation_deg": float(col[jmin])}
-    local = [float(K2[i0, j]) for j in _local_minima(K2[i0, :], col)]
+    local = [float(K2[i0, j]) for j in curves.local_minima(col)]
 
     fig = Figure(figsize=(DOUBLE_COLUMN, 2.9))
     left, right = fig.subplots(1, 2, width_ratios=(1.15, 1.0))
@@ -712,7 +695,7 @@ def fig_pointing(pc_df: pd.DataFrame, nut_df: pd.DataFrame, shape_model: str, va
         label=f"min on $k_1 = {minimum['k1']:g}$: $k_2 = {minimum['k2']:.3f}$")[0])
     handles.append(_paper_marker(right))
     _map_axes(right)
-    right.set_title(f"(b) peak $\\theta$, {SOLUTION_STYLES[variant]['label']}", loc="left")
+    right.set_title(f"(b) peak $\\theta$, {SOLUTIONS[variant].label}", loc="left")
     right.legend(handles=handles, loc="lower left", fontsize=6, framealpha=0.85, frameon=True,
                  edgecolor="none")
     _colorbar(fig, cf, right, r"peak nutation $\theta$ (deg)")
@@ -722,6 +705,7 @@ def fig_pointing(pc_df: pd.DataFrame, nut_df: pd.DataFrame, shape_model: str, va
         "variant": variant,
         "minimum": minimum,
         "local_minima_k2": local,
+        "k2_range": [float(K2.min()), float(K2.max())],
         "resonances_drawn": drawn,
         "theta_rigid_deg": float(np.median(d["nutation_deg_rigid"])),
         "theta_max_numerical_deg": float(d["nutation_deg_numerical"].max()),

@@ -60,6 +60,7 @@ from dualspin.model import eom
 from dualspin.model.integrate import BARRED_COLUMNS, COLUMNS, QUAT_COLUMNS, STATE_COLUMNS
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import barred, barred_initial
+from dualspin.output.solutions import SOLUTIONS
 
 OPEN_INSTRUCTIONS = """\
 The `.rrd` recordings are written with rerun-sdk 0.41.0 and open in the Rerun Viewer 0.41
@@ -89,13 +90,7 @@ BARRED_ENTITIES = (  # (entity path, trajectory column, label)
     ("alpha_bar", "alpha_bar", "ᾱ"),
 )
 OVERLAY_COLUMNS = ("tau", *BARRED_COLUMNS)
-STYLE = {  # solution -> (colour, legend name)
-    "numerical": ((20, 20, 20), "numerical"),
-    "kbm_derived": ((214, 39, 40), "KBM (derived)"),
-    "kbm_printed": ((31, 119, 180), "KBM (as printed)"),
-    "kbm_improved": ((44, 160, 44), "KBM (improved)"),
-    "unperturbed": ((148, 103, 189), "unperturbed (Eqs 22-25)"),
-}
+OVERLAY_PREFIX = "kbm_"  # overlay names: kbm_<variant> or a solution name of SOLUTIONS
 EXTRA_COLOURS = ((255, 127, 14), (140, 86, 75), (227, 119, 194), (127, 127, 127))
 _NAME = re.compile(r"[a-z][a-z0-9_]*\Z")
 _TAU_TOL = 1e-9  # overlay grids must match the trajectory's tau to this (absolute)
@@ -212,8 +207,10 @@ def _check_properties(properties) -> dict[str, dict]:
 
 # -- content ----------------------------------------------------------------------------
 def _colour(name: str, i: int):
-    if name in STYLE:
-        return STYLE[name]
+    """(RGB, legend name) of an overlay: the figures' colour and label when it is a solution."""
+    solution = SOLUTIONS.get(name.removeprefix(OVERLAY_PREFIX))
+    if solution is not None:
+        return solution.rgb, solution.label
     return EXTRA_COLOURS[i % len(EXTRA_COLOURS)], name
 
 
@@ -373,7 +370,7 @@ def _write(rec, case, traj, overlays, errors, properties, with_3d) -> None:
             static=True)
 
     for path, col, _ in BARRED_ENTITIES:
-        colour, label = STYLE["numerical"]
+        colour, label = _colour("numerical", 0)
         _series(rec, f"{path}/numerical", index, traj[col], colour, label, width=2.5)
         for i, (name, df) in enumerate(overlays.items()):
             colour, label = _colour(name, i)

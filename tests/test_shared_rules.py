@@ -1,0 +1,79 @@
+"""One rule each: local minima, level crossings, solution colours, strict JSON, formulas."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from dualspin.analysis import curves, sweep
+from dualspin.io import to_json, write_json
+from dualspin.output import figures, recording
+from dualspin.output.solutions import SOLUTIONS
+
+
+def test_local_minimum_rule_flat_bottom_counts_once():
+    y = np.array([3.0, 1.0, 1.0, 2.0, 0.5, 0.5, 0.5, 4.0, np.nan, 0.0, 1.0])
+    assert curves.local_minima(y) == [1, 4]  # first sample of each flat bottom; NaN excluded
+
+
+def test_sweep_and_figures_use_the_same_minima():
+    k2 = np.linspace(-1, 1, 21)
+    rms = np.cos(5 * k2) + 0.1 * k2  # minima near k2 = +-0.63
+    idx = [m["index"] for m in sweep.local_minima(k2, rms)]
+    assert idx == curves.local_minima(rms)
+    x, _ = curves.refine_minimum(k2, rms, idx[0])
+    assert abs(x - k2[idx[0]]) <= (k2[1] - k2[0]) / 2
+
+
+def test_level_crossings_interpolate_and_bracket():
+    x = np.linspace(0, 1, 11)
+    y = 1.5 - x
+    assert curves.level_crossings(x, y, 1.0) == [pytest.approx(0.5)]
+    assert curves.level_crossings(x, y + 0.04, 1.0) == [pytest.approx(0.54)]
+    assert curves.bracketing_samples(x, 0.54) == (5, 6)
+    assert curves.level_crossings(x, y, 5.0) == []
+
+
+def test_recordings_use_the_figures_colours_and_labels():
+    for name, sol in SOLUTIONS.items():
+        kw = figures._style_kw(name)
+        assert kw["color"] == sol.color and kw["label"] == sol.label
+        rgb, label = recording._colour(f"kbm_{name}" if name in figures.KBM_VARIANTS else name, 0)
+        assert tuple(rgb) == sol.rgb and label == sol.label
+    assert SOLUTIONS["derived"].rgb == (0, 0x72, 0xB2)
+
+
+def test_strict_json_nulls_carry_their_reason(tmp_path):
+    text = to_json({"a": float("nan"), "b": [np.float64(1.5), np.inf], "c": np.arange(2)})
+    data = json.loads(text)  # parses under the strict grammar
+    assert "NaN" not in text and "Infinity" not in text
+    assert data["a"] is None and data["b"] == [1.5, None] and data["c"] == [0, 1]
+    assert set(data["non_finite"]) == {"/a", "/b/1"}
+    with pytest.raises(ValueError, match="/0"):
+        to_json([float("nan")])
+    write_json({"x": 1.0}, tmp_path / "x.json")
+    assert json.loads((tmp_path / "x.json").read_text()) == {"x": 1.0}
+
+
+def test_nan_flag_is_not_valid():
+    import pandas as pd
+
+    from dualspin.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="flags"):
+        figures._flag_strings(pd.DataFrame({"flags": ["", None]}))
+
+
+def test_formulas_typeset_whole_expressions():
+    from dualspin.audit import formulas
+
+    text = "T_tilde*omega_s + alpha_dot*omega_y*omega_z*(-A + C) + omega_x_bar_p*gamma**2"
+    tex = formulas.markdown_math(text)
+    assert tex.startswith("$") and tex.endswith("$") and "*" not in tex
+    assert "\\tilde{T}" in tex and "\\dot{\\alpha}" in tex and "\\bar{\\omega}'_{x}" in tex
+    mml = formulas.mathml(formulas.parse(text))
+    assert mml.count("<math") == 1 and mml.endswith("</math>") and "<mover" in mml
+    assert "&#947;" in mml  # gamma is a symbol, not the Gamma function
+    assert formulas.markdown_math("x + (f_x/e) A0") == "`x + (f_x/e) A0`"  # not one expression
