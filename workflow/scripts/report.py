@@ -8,12 +8,12 @@ if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
 from dualspin.io import write_text
-from dualspin.output.report import build_report, render_html
+from dualspin.output.report import build_report
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 paths = dict(snakemake.input.items())
 paths["rrds"] = list(snakemake.input.rrds)
 paths["rrd_root"] = str(Path(snakemake.output.md).parent)
-md = build_report(paths, snakemake.params.config)
+md, html = build_report(paths, snakemake.params.config, Path(snakemake.output.md).parent)
 write_text(md, snakemake.output.md)
-write_text(render_html(md, Path(snakemake.output.md).parent), snakemake.output.html)
+write_text(html, snakemake.output.html)

@@ -212,7 +212,10 @@ def measured_frequencies(tau, wx, wy, guess: tuple[float, float]) -> tuple[float
 
 
 def frequency_table(case: Case, pc: pd.DataFrame) -> pd.DataFrame:
-    """Frequency shifts: KBM (1 + eps xi1, gamma + eps psi1) against the numerical solution."""
+    """Frequency shifts: KBM (1 + eps xi1, gamma + eps psi1) against the numerical solution.
+
+    Eqs 36-37; each row also carries eps and the tau span of the numerical fit.
+    """
     eps = case.epsilon
     tau = pc.tau.to_numpy()
     rows = []
@@ -249,6 +252,8 @@ def frequency_table(case: Case, pc: pd.DataFrame) -> pd.DataFrame:
     df = pd.DataFrame(rows)
     df["precession_err"] = df.precession - n1
     df["torsion_err"] = df.torsion - n2
+    df["epsilon"] = eps
+    df["fit_window"] = float(tau[-1] - tau[0])  # the tau span the numerical fit covers
     return df
 
 

@@ -396,6 +396,7 @@ def _eom_checks() -> tuple[dict, ...]:
                      "z-component of dH/dt + omega x H = 0 with the rotor momentum in H, not "
                      "Eq 10 added to a platform-only equation)")
         nd = nd_of[eq]
+        formulas = []
         if not c.residual:
             status, effect = "confirmed", "none"
             evidence = (f"printed - derived = 0 identically (derived shown with D = I_x - I_z); "
@@ -412,9 +413,11 @@ def _eom_checks() -> tuple[dict, ...]:
             nd_ok = _is_zero(nd_der[nd] - nd_paper[nd])
             via = term_differences(nd_pr[nd], nd_paper[nd], True, (f"Eq {eq} scaled", f"Eq {nd}"))
             rates = invariant_rates()
-            effect = (f"integrated as printed, Eqs 7-11 conserve neither T + V nor |H|: along "
-                      f"their solutions d(T+V)/dt = {rates['printed_energy']} and d|H|^2/dt is "
-                      "nonzero too (invariant_rates; numbers in printed_eom_drift). The "
+            formulas = [{"name": "d(T+V)/dt", "expr": str(rates["printed_energy"])},
+                        {"name": "d|H|^2/dt", "expr": str(rates["printed_H_squared"])}]
+            effect = ("integrated as printed, Eqs 7-11 conserve neither T + V nor |H|: along "
+                      "their solutions d(T+V)/dt and d|H|^2/dt are the nonzero formulas given "
+                      "(invariant_rates; numbers in printed_eom_drift). The "
                       f"printed Eq {nd} "
                       f"{'matches' if nd_ok else 'does NOT match'} the derived equation at "
                       f"O(eps), alpha^2, while the printed Eq {eq} put through Eq 14 differs "
@@ -424,7 +427,7 @@ def _eom_checks() -> tuple[dict, ...]:
         out.append({
             "equation": eq, "status": status,
             "printed": str(c.printed), "derived": str(_display(_canonical(c.derived))),
-            "evidence": evidence, "effect": effect,
+            "evidence": evidence, "effect": effect, "formulas": formulas,
         })
     return tuple(out)
 

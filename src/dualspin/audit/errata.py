@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from dualspin.audit import derivation
+from dualspin.audit import derivation, formulas
+from dualspin.audit.status import Status
 from dualspin.errors import ValidationFailed
 from dualspin.model import eom
 from dualspin.model.parameters import Case
 
 TIE_TOLERANCE = 1e-10  # relative; both sides are exact formulas evaluated in double precision
-STATUSES = ("confirmed", "differs", "incomplete", "not checkable")
+STATUSES = tuple(Status)
 
 
 def _random_eom_points(n: int, seed: int):
@@ -109,9 +110,21 @@ def merge(*audits: dict) -> list[dict]:
     return sorted(checks, key=lambda c: _key(str(c["equation"])))
 
 
-def _cell(text: str, limit: int = 400) -> str:
-    text = " ".join(str(text).split()).replace("|", "\\|")
-    return text if len(text) <= limit else text[: limit - 1] + "…"
+def _cell(text: str) -> str:
+    """A Markdown table cell: whitespace collapsed, pipes escaped, never shortened."""
+    return " ".join(str(text).split()).replace("|", "\\|")
+
+
+def _math_cell(text: str) -> str:
+    """A formula as ``$LaTeX$`` (code when it is not one sympy expression), pipes escaped."""
+    return formulas.markdown_math(str(text)).replace("|", "\\|")
+
+
+def effect_cell(check: dict) -> str:
+    """The effect prose followed by each of its formulas, typeset."""
+    parts = [_cell(check["effect"])]
+    parts += [f"{_cell(f['name'])} = {_math_cell(f['expr'])}" for f in check.get("formulas", ())]
+    return "; ".join(parts)
 
 
 def render_errata(checks: list[dict], eom: dict, kbm: dict) -> str:
@@ -156,8 +169,8 @@ def render_errata(checks: list[dict], eom: dict, kbm: dict) -> str:
     ]
     for c in checks:
         lines.append(
-            f"| {c['equation']} | **{c['status']}** | {_cell(c['printed'], 220)} | "
-            f"{_cell(c['derived'], 220)} | {_cell(c['evidence'])} | {_cell(c['effect'])} |"
+            f"| {c['equation']} | **{c['status']}** | {_math_cell(c['printed'])} | "
+            f"{_math_cell(c['derived'])} | {_cell(c['evidence'])} | {effect_cell(c)} |"
         )
     lines += [
         "",
@@ -168,8 +181,8 @@ def render_errata(checks: list[dict], eom: dict, kbm: dict) -> str:
     ]
     for f in eom["ocr_fixes"]:
         lines.append(
-            f"| {f['equation']} | {_cell(f['printed'], 120)} | "
-            f"{_cell(f['read_as'], 120)} | {_cell(f['reason'], 300)} |"
+            f"| {f['equation']} | {_cell(f['printed'])} | "
+            f"{_cell(f['read_as'])} | {_cell(f['reason'])} |"
         )
     if kbm.get("residuals"):
         lines += ["", "## Residual of the KBM solutions in the nondimensional equations", ""]

@@ -1,524 +1,274 @@
 """The reproduction report: every checkable claim of the paper beside the reproduced value.
 
-:func:`build_report` reads the pipeline's result files (paths given by the caller) and
-returns Markdown; :func:`render_html` turns it into one self-contained HTML page.
+:func:`load_results` reads the pipeline's result files (paths given by the caller),
+:func:`evaluate` runs each claim of :mod:`dualspin.output.claims` on them, :func:`context`
+gathers the numbers the prose needs, and the Jinja2 template ``templates/report.md.j2``
+renders both ``report.md`` (formulas as ``$LaTeX$``) and ``report.html`` (formulas as
+presentation MathML, images inlined: one self-contained page).
 """
 
 from __future__ import annotations
 
 import base64
 import json
+import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
+import jinja2
 import numpy as np
 import pandas as pd
 
-from dualspin.analysis.validation import VISUAL_FRACTION
+from dualspin.audit.status import Status
 from dualspin.io import read_table
+from dualspin.output import claims as C
+from dualspin.output.verdict import Outcome, Verdict
 
-REPRODUCED, DIFFERS, NOT_REPRODUCIBLE = "reproduced", "differs", "not reproducible"
-
-
-@dataclass
-class Claim:
-    """One row of the side-by-side table."""
-
-    claim: str
-    paper: str
-    reproduced: str
-    verdict: str
-    source: str
+TEMPLATES = jinja2.PackageLoader("dualspin.output", "templates")
+IMAGES = re.compile(r'src="([^"]+\.png)"')
 
 
-def _json(path) -> dict | list:
-    return json.loads(Path(path).read_text())
+@dataclass(frozen=True)
+class Row:
+    """One evaluated claim: the claim, its outcome, the rendered sentence, (rule, file) read."""
+
+    claim: C.Claim
+    outcome: Outcome
+    sentence: str
+    sources: list[tuple[str, str]]
 
 
-def _fmt(x, digits: int = 3) -> str:
-    if x is None or (isinstance(x, float) and not np.isfinite(x)):
-        return "n/a"
-    return f"{x:.{digits}g}"
-
-
-def _eq_list(checks, status) -> list[str]:
-    return [c["equation"] for c in checks if c["status"] == status]
-
-
-def _first_number(eq) -> str:
-    """'22-25' -> '22': a check may cover a range of equations."""
-    m = re.match(r"\d+", str(eq))
-    return m.group(0) if m else str(eq)
-
-
-def _equation_claims(checks: list[dict]) -> list[Claim]:
-    groups = [
-        ("Equations of motion, Eqs 7-11 (Lagrange)", {"7", "8", "9", "10", "11"}),
-        ("Nondimensional equations, Eqs 15-21", {"15", "16", "17", "18", "19", "20", "21"}),
-        ("Unperturbed solution, Eqs 22-26", {"22", "23", "24", "25", "26"}),
-        ("Long-term variations, Eqs 35-37", {"35", "36", "37"}),
-        ("Short-term variations, Eqs 38-60", {str(i) for i in range(38, 61)}),
-    ]
-    out = []
-    for label, ids in groups:
-        sub = [c for c in checks if _first_number(c["equation"]) in ids]
-        if not sub:
+def load_results(paths: Mapping, config: dict) -> dict:
+    """Every result named in both ``paths`` and :data:`claims.RESULTS`, loaded; plus config."""
+    out = {"config": config}
+    for name in C.RESULTS:
+        if name not in paths:
             continue
-        bad = [c for c in sub if c["status"] != "confirmed"]
-        text = f"{len(sub) - len(bad)} of {len(sub)} confirmed"
-        if bad:
-            text += "; " + ", ".join(f"Eq {c['equation']} {c['status']}" for c in bad)
-        out.append(
-            Claim(
-                label,
-                "as printed",
-                text,
-                REPRODUCED if not bad else DIFFERS,
-                "`errata` → results/derivation/checks.json",
-            )
-        )
+        path = Path(paths[name])
+        out[name] = json.loads(path.read_text()) if path.suffix == ".json" else read_table(path)
     return out
 
 
-def _tip_claim(tip: dict) -> Claim:
-    p = tip["paper"]
-    rows = "; ".join(
-        f"{m['model']}: ({', '.join(_fmt(v, 4) for v in m['inertia'])}) kg m², "
-        f"×{m['ratio_paper_over_model']:.3g}"
-        for m in tip["models"]
-    )
-    ok = any(m["reproduces_eq63"] for m in tip["models"])
-    ratios = all(m["ratios_consistent"] for m in tip["models"])
-    box = next(m for m in tip["models"] if m["model"] == "box")
-    reason = (
-        f" Ratios Ix:Iy:Iz agree ({'yes' if ratios else 'no'}); the magnitude needs "
-        f"m ≈ {box['mass_for_eq63_kg']:.0f} kg at {p['density']:g} kg/m³ or "
-        f"ρ ≈ {box['density_for_eq63_kg_m3']:.2f} kg/m³ at {p['mass']:g} kg (box)."
-    )
-    return Claim(
-        f"Eq 63: k1 = {p['k1']:g}, k2 = {p['k2']:g}, m2 = {p['mass']:g} kg, "
-        f"ρ = {p['density']:g} kg/m³ give the tip inertias",
-        "(" + ", ".join(f"{v:g}" for v in p["inertia"]) + ") kg m²",
-        rows + "." + reason,
-        REPRODUCED if ok else NOT_REPRODUCIBLE,
-        "`tip_inertia` → results/derivation/tip_inertia.json (config `sweep.mass`, "
-        "`sweep.density`)",
-    )
+# -- formatting ---------------------------------------------------------------------------
+def num(x, digits: int = 3) -> str:
+    """Significant digits; n/a for a missing or non-finite value."""
+    if x is None or not math.isfinite(float(x)):
+        return "n/a"
+    return f"{float(x):.{digits}g}"
 
 
-def _minimum_claims(minimum: dict, figures: dict) -> list[Claim]:
-    """Fig 4's minimum: as the authors computed it (printed) and as the derived solution has it."""
-    target = minimum["paper"]["k2"]
-    keys = {(m["shape"], m["variant"]) for m in minimum["minima"]}
-    by = {key: _nearest(minimum, *key) for key in keys}
-    src = "`sweep_cut` → results/sweep/minimum.json (config `sweep.cut_k2`, `figures`)"
-
-    def cells(variant):
-        return (
-            "; ".join(
-                f"{shape}: k2 = {m['k2']:.3f}, I = ({', '.join(f'{v:.3g}' for v in m['inertia'])}) "
-                f"kg m², γ = {m['gamma']:.3f}"
-                for (shape, var), m in sorted(by.items())
-                if var == variant
-            )
-            or "no interior local minimum"
-        )
-
-    out = []
-    shape = figures["shape_model"]
-    for variant, label in (
-        ("printed", "with the printed coefficients (as the authors computed)"),
-        ("derived", "with the derived (corrected) coefficients"),
-    ):
-        m = by.get((shape, variant))
-        ok = m is not None and m["distance_to_paper"] <= 0.05
-        out.append(
-            Claim(
-                f"Fig 4: a local minimum of the ω̄x perturbation along k1 = 0, {label}",
-                f"near k2 = {target:g}",
-                "nearest local minimum per shape model — " + cells(variant),
-                REPRODUCED if ok else DIFFERS,
-                src,
-            )
-        )
-    return out
+def fix(x, decimals: int = 3) -> str:
+    if x is None or not math.isfinite(float(x)):
+        return "n/a"
+    return f"{float(x):.{decimals}f}"
 
 
-def _nearest(minimum: dict, shape: str, variant: str):
-    ms = [m for m in minimum["minima"] if m["shape"] == shape and m["variant"] == variant]
-    return min(ms, key=lambda m: m["distance_to_paper"]) if ms else None
+def pct(x, digits: int = 2) -> str:
+    if x is None or not math.isfinite(float(x)):
+        return "n/a"
+    return f"{100 * float(x):.{digits}g} %"
 
 
-def _reading_paragraph(minimum: dict, cut: pd.DataFrame, tip: dict) -> str:
-    """Which shape model and variant reproduce Fig 4, and is Eq 63 consistent with the map?"""
-    box_p, box_d = _nearest(minimum, "box", "printed"), _nearest(minimum, "box", "derived")
-    anc = _nearest(minimum, "eq63_anchored", "printed")
-    box = next(m for m in tip["models"] if m["model"] == "box")
-    parts = ["**Which reading reproduces the paper.**"]
-    if box_p:
-        parts.append(
-            f"With the homogeneous tip of Eq 62 (20 kg at 100 kg/m³; box, ellipsoid and "
-            f"elliptic cylinder differ only by a constant factor) the printed coefficients put "
-            f"a local minimum at k2 = {box_p['k2']:.3f} (box), as the paper says (−0.25); the "
-            f"tip inertias there are ({', '.join(f'{v:.3g}' for v in box_p['inertia'])}) kg m², "
-            f"not Eq 63's (26.5, 21.2, 21.2), which have the same ratios but are "
-            f"{box['ratio_paper_over_model']:.1f} times larger."
-        )
-    if box_d:
-        parts.append(
-            f"The corrected (derived) coefficients move that minimum to k2 = {box_d['k2']:.3f}."
-        )
-    g = cut[(cut.shape_model == "eq63_anchored") & cut.gamma.notna()]
-    if anc is not None and len(g):
-        parts.append(
-            f"Scaled to Eq 63 (`eq63_anchored`), the printed minimum lies at "
-            f"k2 = {anc['k2']:.3f} and γ stays in [{g.gamma.min():.3f}, {g.gamma.max():.3f}] "
-            f"along k1 = 0, so the γ = 1 resonance ridge of Fig 3 cannot appear there: Eq 63's "
-            f"magnitudes are not consistent with the map, its ratios are."
-        )
-    parts.append("Figs 5-8 use Eq 63 as printed (γ = 0.297), as the paper does.")
-    return " ".join(parts)
+def signed_pct(x, digits: int = 3) -> str:
+    if x is None or not math.isfinite(float(x)):
+        return "n/a"
+    return f"{100 * float(x):+.{digits}g} %"
 
 
-def _resonance_claim(cut: pd.DataFrame, figures: dict) -> Claim:
-    cells = []
-    for model, g in cut[cut.variant == figures["variant"]].groupby("shape_model"):
-        g = g.sort_values("k2")
-        gam = g.gamma.to_numpy()
-        k2 = g.k2.to_numpy()
-        where = []
-        for level, name in ((1.0, "γ = 1"), (1.0 / 3.0, "3γ = 1")):
-            s = np.sign(gam - level)
-            idx = np.flatnonzero(s[:-1] * s[1:] < 0)
-            where += [f"{name} at k2 = {k2[i]:.3f}" for i in idx]
-        peak = g.loc[g.rms_wx.idxmax()] if g.rms_wx.notna().any() else None
-        cells.append(
-            f"{model}: "
-            + (", ".join(where) or "no resonance on the cut")
-            + (
-                f"; largest RMS at k2 = {peak.k2:.3f} (γ = {peak.gamma:.3f})"
-                if peak is not None
-                else ""
-            )
-        )
-    return Claim(
-        "Fig 3: the region of large perturbation is the resonance between beam torsion and "
-        "precession (γ = 1)",
-        "a resonance ridge",
-        "; ".join(cells),
-        REPRODUCED,
-        "`sweep_cut` → results/sweep/cut_k1_0.parquet",
-    )
+MARKDOWN_SPECIALS = re.compile(r"([\\`*_|\[\]])")
 
 
-def _fit_claims(fit: pd.DataFrame, tau_end: float) -> list[Claim]:
-    out = []
-    names = {"wx_bar": "Fig 5 (ω̄x)", "wy_bar": "Fig 6 (ω̄y)", "alpha_bar": "Fig 8 (ᾱ)"}
-    for v, label in names.items():
-        g = fit[fit.variable == v].set_index("solution")
-        cells = ", ".join(
-            f"{s} {100 * g.loc[s, 'max_err_rel_amplitude']:.2g} %"
-            for s in ("printed", "derived", "improved", "unperturbed")
-            if s in g.index
-        )
-        ok = g.loc["printed", "max_err_rel_amplitude"] < VISUAL_FRACTION
-        spans = ", ".join(
-            f"{s} τ ≤ {g.loc[s, 'tau_visual']:.4g}"
-            for s in ("printed", "derived", "improved")
-            if s in g.index
-        )
-        out.append(
-            Claim(
-                f"{label}: the perturbation solution 'apparently' fits exactly",
-                f"visually exact fit (error < {100 * VISUAL_FRACTION:g} % of the amplitude)",
-                f"max error / amplitude over τ ∈ [0, {tau_end:g}]: {cells}; error below "
-                f"{100 * VISUAL_FRACTION:g} % for {spans}",
-                REPRODUCED if ok else DIFFERS,
-                "`fit_metrics` → results/validation/fit_metrics.csv",
-            )
-        )
-    g = fit[fit.variable == "wz_bar"].set_index("solution")
-    cells = ", ".join(
-        f"{s} {g.loc[s, 'peak_to_peak_excess_pct']:+.3g} %"
-        for s in ("printed", "derived", "improved")
-        if s in g.index
-    )
-    over = g.loc["printed", "peak_to_peak_excess_pct"] > 0
-    out.append(
-        Claim(
-            "Fig 7 (ω̄z): the perturbation solution slightly overestimates the variation",
-            "overestimate",
-            f"peak-to-peak of KBM vs numerical: {cells}",
-            REPRODUCED if over else DIFFERS,
-            "`fit_metrics` → results/validation/fit_metrics.csv (column peak_to_peak_excess_pct)",
-        )
-    )
-    return out
+def prose(text) -> str:
+    """Plain text for Markdown (a table cell too): whitespace collapsed and every character
+    Markdown would read as markup escaped, so sympy text like a*b_c stays literal."""
+    return MARKDOWN_SPECIALS.sub(r"\\\1", " ".join(str(text).split()))
 
 
-def _frequency_claim(freq: pd.DataFrame) -> Claim:
-    f = freq.set_index("solution")
-    cells = "; ".join(
-        f"{s}: ξ1 = {f.loc[s, 'xi1']:.4g}, ψ1 = {f.loc[s, 'psi1']:.4g}"
-        for s in ("numerical", "printed", "derived", "improved")
-        if s in f.index
-    )
-    err = abs(f.loc["printed", "precession_err"]) + abs(f.loc["printed", "torsion_err"])
-    err_d = abs(f.loc["derived", "precession_err"]) + abs(f.loc["derived", "torsion_err"])
-    return Claim(
-        "Eqs 36-37: the frequencies are shifted from the rigid ones (ξ1, ψ1)",
-        "ξ1, ψ1 of Eqs 36-37",
-        cells + " (numerical = fitted to the integrated solution over the long window)",
-        REPRODUCED if err <= 2 * err_d + 1e-12 else DIFFERS,
-        "`fit_metrics` → results/validation/frequencies.csv",
-    )
-
-
-def _table(rows: list[Claim]) -> list[str]:
-    out = [
-        "| # | claim | paper | reproduced | verdict | rule → file |",
-        "|---|---|---|---|---|---|",
-    ]
-    for i, c in enumerate(rows, 1):
-        out.append(
-            f"| {i} | {c.claim} | {c.paper} | {c.reproduced} | **{c.verdict}** | {c.source} |"
-        )
-    return out
-
-
-def _df_md(df: pd.DataFrame, floatfmt: str = ".3g") -> list[str]:
-    cols = list(df.columns)
+def md_table(df: pd.DataFrame, floatfmt: str = ".3g") -> str:
+    cols = [str(c) for c in df.columns]
     out = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for row in df.itertuples(index=False):
-        cells = [
-            format(v, floatfmt) if isinstance(v, float) else str(v).replace("|", "\\|") for v in row
-        ]
+        cells = [format(v, floatfmt) if isinstance(v, float) else str(v).replace("|", "\\|")
+                 for v in row]
         out.append("| " + " | ".join(cells) + " |")
-    return out
+    return "\n".join(out)
 
 
-def build_report(paths: dict, config: dict) -> str:
-    """Markdown report from the result files named in ``paths`` (see the report rule)."""
-    checks = _json(paths["checks"])
-    tip = _json(paths["tip_inertia"])
-    minimum = _json(paths["minimum"])
-    cut = read_table(paths["cut"])
-    fit = read_table(paths["fit"])
-    fit_long = read_table(paths["fit_long"])
-    freq = read_table(paths["frequencies"])
-    slopes = read_table(paths["slopes"])
-    integ = read_table(paths["integrators"])
-    verdict = _json(paths["verdict"])
-    num = read_table(paths["numerical_map"])
-    pc = read_table(paths["comparison"])
-    eom_audit = _json(paths["eom_audit"])
-    figs = config["figures"]
-    pcfg = config["paper_case"]
+class _Math:
+    """The ``math`` filter: LaTeX between ``$`` for Markdown; for HTML a placeholder that
+    :meth:`restore` replaces by MathML after the Markdown conversion (so no Markdown rule
+    can touch the formula)."""
 
-    claims = _equation_claims(checks)
-    claims.append(_tip_claim(tip))
-    claims += _minimum_claims(minimum, figs)
-    claims.append(_resonance_claim(cut, figs))
-    claims += _fit_claims(fit, pcfg["figure_tau_end"])
-    claims.append(_frequency_claim(freq))
-    counts = {
-        v: sum(c.verdict == v for c in claims) for v in (REPRODUCED, DIFFERS, NOT_REPRODUCIBLE)
-    }
-    drift = eom_audit["printed_eom_drift"]
-    nut_rigid = float(pc.nutation_deg_rigid.iloc[0])
-    nut_num = pc.nutation_deg_numerical.to_numpy()
-    pointing = _json(paths["fig_pointing"])
-    dn = float(np.max(np.abs(pc.nutation_deg_derived - pc.nutation_deg_numerical)))
+    def __init__(self, html: bool):
+        self.html = html
+        self.stash: list[str] = []
 
-    md = [
-        "# Reproduction report: Stabb & Schlack (1993)",
-        "",
-        "*Pointing Accuracy of a Dual-Spin Satellite due to Torsional Appendage Vibrations*, "
-        "J. Guidance, Control, and Dynamics 16(4). Generated by the `report` rule from the "
-        "pipeline's result files; every number names the rule and file it comes from.",
-        "",
-        f"**At a glance:** {counts[REPRODUCED]} claims reproduced, {counts[DIFFERS]} differ, "
-        f"{counts[NOT_REPRODUCIBLE]} not reproducible. Figures 3-4 are drawn from the "
-        f"`{figs['shape_model']}` shape model with the `{figs['variant']}` KBM variant "
-        "(config `figures`).",
-        "",
-        "## The paper's claims side by side",
-        "",
-        *_table(claims),
-        "",
-        "## Equations: the errata",
-        "",
-        f"The printed dimensional Eqs 8 and 9 contain misprints (the nondimensional Eqs 15-21 "
-        f"are right). Integrated as printed over {drift['t_end']:g} s they do not conserve "
-        f"angular momentum (drift {drift['printed']['H_norm']:.2g}) or energy "
-        f"({drift['printed']['energy']:.2g}); the derived equations conserve both to "
-        f"{max(drift['derived'].values()):.1g}. Full table with evidence: "
-        "[errata.md](derivation/errata.md).",
-        "",
-        *_df_md(
-            pd.DataFrame(
-                [
-                    {k: c[k] for k in ("equation", "status")}
-                    | {"effect": " ".join(str(c["effect"]).split())[:300]}
-                    for c in checks
-                    if c["status"] != "confirmed"
-                ]
-            )
-        ),
-        "",
-        "## Figures 3 and 4: the perturbation map over the tip shape",
-        "",
-        _reading_paragraph(minimum, cut, tip),
-        "",
-        "![Fig 3](../paper_figures/fig3.png)",
-        "",
-        "![Fig 4](../paper_figures/fig4.png)",
-        "",
-        "## Figures 5-8: the closed form against the full equations",
-        "",
-        f"Figure span τ ∈ [0, {pcfg['figure_tau_end']:g}] (config `paper_case.figure_tau_end`): "
-        "the paper does not print its span; this one shows several torsion periods "
-        "(2π/γ ≈ 21) and many precession periods (2π), enough to see both frequencies and "
-        f"the phase drift. Long window τ ∈ [0, {pcfg['long_tau_end']:g}].",
-        "",
-        *[f"![Fig {n}](../paper_figures/fig{n}.png)" for n in (5, 6, 7, 8)],
-        "",
-        "Max error relative to the numerical amplitude (figure span):",
-        "",
-        *_df_md(
-            fit.pivot(
-                index="variable", columns="solution", values="max_err_rel_amplitude"
-            ).reset_index()
-        ),
-        "",
-        f"Long window (τ ≤ {pcfg['long_tau_end']:g}):",
-        "",
-        *_df_md(
-            fit_long.pivot(
-                index="variable", columns="solution", values="max_err_rel_amplitude"
-            ).reset_index()
-        ),
-        "",
-        "Frequencies (precession ≈ 1 + εξ1, torsion ≈ γ + εψ1):",
-        "",
-        *_df_md(freq, ".6g"),
-        "",
-        "## Order of accuracy in ε",
-        "",
-        "![epsilon](figures/fig_epsilon.png)",
-        "",
-        *_df_md(
-            slopes.pivot_table(
-                index=["window", "variant"], columns="variable", values="slope"
-            ).reset_index()
-        ),
-        "",
-        "First-order averaging (KBM) theory: with the barred parameters fixed, the first-order "
-        "solution's error is O(ε²) on a fixed τ window (the neglected second-order terms) and "
-        "O(ε) on τ ≤ 1/ε (an O(ε²) frequency error accumulates a phase error ε²·τ ~ ε). The "
-        "unperturbed solution is O(ε) on a fixed window and O(1) on τ ≤ 1/ε. A variant whose "
-        "coefficients are wrong at O(ε) loses one order on both windows.",
-        "",
-        "## Where the closed form holds",
-        "",
-        "![validity](figures/fig_validity.png)",
-        "",
-        *_validity_lines(num),
-        "",
-        "## Pointing accuracy (the title's question)",
-        "",
-        "![pointing](figures/fig_pointing.png)",
-        "",
-        f"Nutation angle of the platform z axis from H, paper case: rigid (tip frozen) "
-        f"{nut_rigid:.4f}° = {3600 * nut_rigid:.0f}″; with the torsional tip it varies between "
-        f"{nut_num.min():.4f}° and {nut_num.max():.4f}° "
-        f"({3600 * nut_num.min():.0f}″ to {3600 * nut_num.max():.0f}″) over the figure span. "
-        + _pointing_sentence(pointing)
-        + f" The closed-form (KBM derived) nutation angle follows the numerical one to "
-        f"{dn:.2g}° ({3600 * dn:.1f}″) over the figure span, "
-        f"{100 * dn / np.ptp(nut_num):.1f} % of its variation, the same relative size as the "
-        f"KBM error of the rates there.",
-        "",
-        "## Integrator validation",
-        "",
-        f"Verdict: **{'passed' if verdict['ok'] else 'failed'}** (agreement within "
-        f"{verdict['agreement_factor']:g} × rtol of a tighter DOP853 reference; drift of |H| "
-        f"and T + V ≤ {verdict['drift_bound']:g} at the tightest rtol).",
-        "",
-        *_df_md(integ.drop(columns=["atol"])),
-        "",
-        "## Recordings",
-        "",
-        "Rerun recordings of every validated case (numerical, KBM variants, unperturbed, "
-        "errors, invariants, pointing, 3-D view): "
-        + ", ".join(
-            f"`{Path(p).relative_to(Path(paths['rrd_root']).parent)}`" for p in paths["rrds"]
-        )
-        + ". Open with `.venv/bin/rerun FILE.rrd`.",
-    ]
-    return "\n".join(md) + "\n"
+    def __call__(self, text: str, display: bool = False) -> str:
+        from dualspin.audit import formulas
+
+        if not self.html:
+            return formulas.markdown_math(str(text))
+        expr = formulas.parse(str(text))
+        if expr is None:
+            return "`" + " ".join(str(text).split()) + "`"
+        self.stash.append(formulas.mathml(expr, display))
+        return f"MATH{len(self.stash) - 1}END"
+
+    def restore(self, html: str) -> str:
+        return re.sub(r"MATH(\d+)END", lambda m: self.stash[int(m.group(1))], html)
 
 
-def _validity_lines(num: pd.DataFrame) -> list[str]:
-    """Where each solution stays within 1 % of the numerical one over the map's window."""
+def environment() -> jinja2.Environment:
+    env = jinja2.Environment(loader=TEMPLATES, undefined=jinja2.StrictUndefined,
+                             keep_trailing_newline=True, autoescape=False)
+    env.filters |= {"num": num, "fix": fix, "pct": pct, "signed_pct": signed_pct,
+                    "table": md_table, "cell": prose}
+    return env
+
+
+# -- claims -------------------------------------------------------------------------------
+def evaluate(claims: list[C.Claim], results: Mapping, env: jinja2.Environment,
+             paths: Mapping | None = None) -> list[Row]:
+    """Check every claim and render its sentence; files are named as the caller gave them
+    when relative (the pipeline's layout), else by their place in :data:`claims.RESULTS`."""
+    rows = []
+    for claim in claims:
+        outcome = claim.check(results)
+        sentence = env.from_string(claim.template).render(**outcome.values)
+        sources = []
+        for name in claim.results_read:
+            rule, file = C.RESULTS[name]
+            given = Path((paths or {}).get(name, file))
+            sources.append((rule, str(given) if not given.is_absolute() else file))
+        rows.append(Row(claim, outcome, " ".join(sentence.split()), sources))
+    return rows
+
+
+def counts(rows: list[Row]) -> dict[Verdict, int]:
+    return {v: sum(r.outcome.verdict == v for r in rows) for v in Verdict}
+
+
+# -- the numbers the prose needs -----------------------------------------------------------
+def _validity(num_df: pd.DataFrame, trust: float) -> list[dict]:
+    """Per solution: median error, share below ``trust``, where (in |gamma - 1|) it fails."""
     out = []
-    ok = num["status"] == ""
+    ok = num_df["status"] == ""
     for v in ("printed", "derived", "improved", "unperturbed"):
-        col = num.loc[ok, f"err_{v}"].dropna()
-        if col.empty:
+        col = f"err_{v}"
+        if col not in num_df:
             continue
-        bad = num.loc[ok & (num[f"err_{v}"] >= 0.01), "gamma"]
-        where = (
-            f"errors ≥ 1 % only for γ ∈ [{bad.min():.3f}, {bad.max():.3f}]"
-            if len(bad)
-            else "no point at or above 1 %"
-        )
-        out.append(
-            f"- `{v}`: median max error {col.median():.2g} of the ω̄x amplitude; "
-            f"{100 * (col < 0.01).mean():.0f} % of the {len(col)} grid points below 1 %; "
-            f"{where}."
-        )
-    out.append(
-        "- The failure band of the `improved` variant is the resonance γ = 1 (the "
-        "closed form is singular there); the first-order variants also fail far from "
-        "it on this window because of their O(ε²τ) phase drift."
-    )
+        err = num_df.loc[ok, col].dropna()
+        if err.empty:
+            continue
+        bad = num_df.loc[ok & (num_df[col] >= trust), "gamma"]
+        dist = (bad - 1).abs()
+        out.append({"solution": v, "median": float(err.median()), "n": int(len(err)),
+                    "below": float((err < trust).mean()), "n_bad": int(len(bad)),
+                    "gamma_bad": [float(bad.min()), float(bad.max())] if len(bad) else None,
+                    "distance_bad": [float(dist.min()), float(dist.max())] if len(bad) else None})
     return out
 
 
-def _pointing_sentence(info: dict) -> str:
-    m = info.get("minimum")
-    if not m:
-        return ""
-    return (
-        f"Along k1 = 0 the peak nutation from the closed form is least at "
-        f"k2 = {m['k2']:.3f} ({m['peak_nutation_deg']:.4f}° = "
-        f"{3600 * m['peak_nutation_deg']:.0f}″): the best tip shape for pointing on that line."
-    )
+def context(results: Mapping, rows: list[Row], paths: Mapping) -> dict:
+    """Everything the report template renders, computed from the results."""
+    by = {r.claim.key: r for r in rows}
+    cfg = results["config"]
+    freq = results["frequencies"].set_index("solution")
+    gamma = float(freq.loc["unperturbed", "torsion"])
+    precession = float(freq.loc["numerical", "precession"])
+    pc = results["comparison"]
+    span = float(pc.tau.max() - pc.tau.min())
+    nut = pc.nutation_deg_numerical.to_numpy(float)
+    dn = float(np.max(np.abs(pc.nutation_deg_derived - pc.nutation_deg_numerical)))
+    fit = results["fit"].set_index(["variable", "solution"])
+    drift = results["eom_audit"]["printed_eom_drift"]
+    verdict = results["verdict"]
+    cut = results["cut"]
+    anchored = cut[(cut.shape_model == "eq63_anchored") & cut.gamma.notna()]
+    tip = results["tip_inertia"]
+    trust = float(results["fig_validity"]["trust"])
+    root = Path(paths["rrd_root"]).parent
+    return {
+        "rows": rows,
+        "by": by,
+        "counts": counts(rows),
+        "V": Verdict,
+        "figures": cfg["figures"],
+        "paper_case": cfg["paper_case"],
+        "checks": results["checks"],
+        "not_confirmed": [c for c in results["checks"] if c["status"] != Status.CONFIRMED],
+        "drift": drift,
+        "drift_bound": float(verdict["drift_bound"]),
+        "tip": tip,
+        "ref_model": by["eq63"].outcome.values["ref"],
+        "anchored_gamma": ([float(anchored.gamma.min()), float(anchored.gamma.max())]
+                           if len(anchored) else None),
+        "anchored_min": C.nearest_minimum(results["minimum"], "eq63_anchored", "printed"),
+        "gamma": gamma,
+        "torsion_period": 2 * math.pi / gamma,
+        "precession_period": 2 * math.pi / precession,
+        "span": span,
+        "fit": results["fit"],
+        "fit_long": results["fit_long"],
+        "frequencies": results["frequencies"].drop(columns=["epsilon", "fit_window"]),
+        "slopes": results["slopes"],
+        "integrators": results["integrators"].drop(columns=["atol"]),
+        "verdict": verdict,
+        "validity": _validity(results["numerical_map"], trust),
+        "trust": trust,
+        "nutation": {"rigid": float(pc.nutation_deg_rigid.iloc[0]), "min": float(nut.min()),
+                     "max": float(nut.max()), "dn": dn, "dn_rel": dn / float(np.ptp(nut)),
+                     "rates_err": float(fit.loc[("wx_bar", "derived"), "max_err_rel_amplitude"])},
+        "rrds": [str(Path(p).relative_to(root)) for p in paths["rrds"]],
+    }
 
 
-def render_html(md: str, base: Path, title: str = "dualspin reproduction report") -> str:
-    """Self-contained HTML (images inlined as data URIs) from the report Markdown."""
+# -- rendering ----------------------------------------------------------------------------
+def _render(results: Mapping, paths: Mapping, html: bool) -> tuple[str, _Math]:
+    env = environment()
+    maths = _Math(html)
+    env.filters["math"] = maths
+    env.filters["effect"] = lambda c: _effect(c, maths)
+    rows = evaluate(C.claims_for(results), results, env, paths)
+    text = env.get_template("report.md.j2").render(**context(results, rows, paths))
+    return text, maths
+
+
+def _effect(check: dict, maths: _Math) -> str:
+    """The effect cell: the prose, then each formula typeset (pipes escaped for the table)."""
+    parts = [prose(check["effect"])]
+    parts += [f"{prose(f['name'])} = {maths(f['expr'], display=True)}"
+              for f in check.get("formulas", ())]
+    return "; ".join(parts)
+
+
+def render_markdown(results: Mapping, paths: Mapping) -> str:
+    return _render(results, paths, html=False)[0]
+
+
+def render_html(results: Mapping, paths: Mapping, base: Path) -> str:
+    """One self-contained page: the same template, MathML formulas, images as data URIs.
+
+    An image the report refers to that does not exist is an error, not a silent gap.
+    """
     import markdown
 
-    body = markdown.markdown(md, extensions=["tables"])
+    text, maths = _render(results, paths, html=True)
+    body = maths.restore(markdown.markdown(text, extensions=["tables", "toc"]))
 
     def inline(m):
-        src = m.group(1)
-        path = (base / src).resolve()
-        if not path.exists():
-            return m.group(0)
-        data = base64.b64encode(path.read_bytes()).decode()
-        return f'src="data:image/png;base64,{data}"'
+        path = (base / m.group(1)).resolve()
+        if not path.is_file():
+            raise FileNotFoundError(f"report image {m.group(1)} not found at {path}")
+        return f'src="data:image/png;base64,{base64.b64encode(path.read_bytes()).decode()}"'
 
-    body = re.sub(r'src="([^"]+\.png)"', inline, body)
-    style = (
-        "body{font-family:sans-serif;max-width:72em;margin:2em auto;line-height:1.4}"
-        "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #ccc;"
-        "padding:3px 6px;vertical-align:top}img{max-width:100%}"
-    )
-    return (
-        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{title}</title>"
-        f"<style>{style}</style></head><body>{body}</body></html>\n"
-    )
+    body = IMAGES.sub(inline, body)
+    return environment().get_template("report.html.j2").render(body=body)
+
+
+def build_report(paths: Mapping, config: dict, base: Path) -> tuple[str, str]:
+    """(Markdown, HTML) of the report from the result files named in ``paths``."""
+    results = load_results(paths, config)
+    return render_markdown(results, paths), render_html(results, paths, base)
