@@ -77,8 +77,13 @@ def test_eom_verdicts():
         "7": "confirmed", "8": "differs", "9": "differs", "10": "confirmed", "11": "confirmed",
     }
     for c in checks.values():
-        assert set(c) == {"equation", "status", "printed", "derived", "evidence", "effect"}
-        assert all(isinstance(v, str) for v in c.values())
+        assert set(c) == {"equation", "status", "printed", "derived", "evidence", "effect",
+                          "formulas"}
+        assert all(isinstance(v, str) for k, v in c.items() if k != "formulas")
+        # the effect's formulas are whole sympy expressions, the prose does not cut them
+        assert all(sp.sympify(f["expr"], locals={"gamma": sp.Symbol("gamma")}) != 0
+                   for f in c["formulas"])
+        assert bool(c["formulas"]) == (c["status"] == "differs")
     assert d.eom_checks() == d.eom_checks()  # deterministic
 
 
