@@ -12,12 +12,12 @@ returns a small dict of what it located or annotated, for the report.
 * :func:`fig_epsilon`: max error vs epsilon (order of accuracy).
 * :func:`fig_pointing`: nutation angle vs tau and the peak-nutation map.
 
-Solutions have one look in every figure (:data:`dualspin.output.solutions.SOLUTIONS`): numerical black solid,
-KBM derived / printed / improved in Okabe-Ito blue / vermillion / bluish green, unperturbed
-grey dashed. Figures are built with :class:`matplotlib.figure.Figure` (no pyplot state);
-PNG is rendered by Agg. Output bytes are reproducible: dates and software tags are dropped
-through ``metadata``, and each file is written to a temporary file beside it
-and renamed, so an interrupted run leaves no half-written figure.
+Solutions have one look in every figure and recording (:mod:`dualspin.output.solutions`):
+numerical black solid, KBM derived / printed / improved in Okabe-Ito blue / vermillion /
+bluish green, unperturbed grey dashed. Figures are built with
+:class:`matplotlib.figure.Figure` (no pyplot state); PNG is rendered by Agg. Output bytes
+are reproducible: dates and software tags are dropped through ``metadata``, and each file
+is written to a temporary file beside it and renamed, so an interrupted run leaves no half-written figure.
 """
 
 from __future__ import annotations
