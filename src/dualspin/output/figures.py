@@ -17,7 +17,8 @@ numerical black solid, KBM derived / printed / improved in Okabe-Ito blue / verm
 bluish green, unperturbed grey dashed. Figures are built with
 :class:`matplotlib.figure.Figure` (no pyplot state); PNG is rendered by Agg. Output bytes
 are reproducible: dates and software tags are dropped through ``metadata``, and each file
-is written to a temporary file beside it and renamed, so an interrupted run leaves no half-written figure.
+is written to a temporary file beside it and renamed, so an interrupted run leaves no
+half-written figure.
 """
 
 from __future__ import annotations
