@@ -684,6 +684,8 @@ _NOTES = {
     "xi - 2 psi: Omega_x5(gamma) = Omega_x4(-gamma) and Omega_y5(gamma) = Omega_y4(-gamma); "
     "Eqs 53-54 (confirmed) then give the derived signs; the printed pair leaves the O(eps) "
     "residual -a e^2 (Ix - Iz)(2 gamma - 1)/2 in the sin(xi - 2 psi) part of Eq 15.",
+    "56": "Derived Omega_y5 = -Eq 56, by the symmetry given for Eq 55: "
+    "Omega_y5(gamma) = Omega_y4(-gamma), and Eq 54 (confirmed) gives the derived sign.",
     "57": "Solving the printed constraint Omega_x(0) = Omega_y(0) = 0 with the forms 38-39 and "
     "Eqs 59-60 gives Omega_x0 = -X sin bx + Y cos bx - (K/2) sin 2bx and Omega_x1 = -X cos bx "
     "- Y sin bx + K sin^2 bx, K = Omega_x1 - Omega_y1 = a (e^2 (Ix - Iz) + 2 Iy/(gamma^2-1))/4, "
@@ -783,12 +785,15 @@ def kbm_checks(case=None) -> list[dict]:
         p = raw[name] if name in ("Omega_y0", "Omega_y1") else pr[name]
         same = sp.simplify(sp.expand(p - d)) == 0
         diff = "" if same else f" printed - derived = {sp.factor(sp.simplify(p - d))}."
-        note = _NOTES.get(eq, _NOTES["55"] if eq == "56" else "")
+        note = _NOTES.get(eq, "")
+        # Omega_x terms enter the sin part of Eq 15 through omega_x', Omega_y terms the cos
+        # part of Eq 16 through omega_y': each coefficient reports its own equation's residual
+        own = ("15", "s", (1, -2)) if name.startswith("Omega_x") else ("16", "c", (1, -2))
         item(eq, "confirmed" if same else "differs", p, sp.factor(d),
              "particular solution of the harmonic" + (
                  " (relation between the xi terms of Omega_y and Omega_x)"
                  if eq in ("59", "60") else "") + "." + diff + (" " + note if not same else "")
-             + (" " + resid(("15", "s", (1, -2))) if not same else ""),
+             + (" " + resid(own) if not same else ""),
              "none" if same else _EFFECTS.get(eq, "the printed coefficient is wrong at O(eps).")
              + ("" if same else at_case(name)))
     # Omega_z0 (Eq 45)
@@ -812,7 +817,9 @@ def kbm_checks(case=None) -> list[dict]:
         status = "incomplete" if same0 else "differs"
         item(eq, status, pr[name], f"{sp.factor(d0)} + ({resp}/e) A0",
              f"printed - derived particular part = {sp.factor(sp.simplify(pr[name] - d0))}. "
-             + _NOTES[eq] + " " + resid(("15", "s", (0, 1)), ("16", "c", (0, 1))),
+             + _NOTES[eq]
+             # a printed particular part that is exact leaves no residual of its own
+             + ("" if same0 else " " + resid(("15", "s", (0, 1)), ("16", "c", (0, 1)))),
              "O(eps) error in the cos(psi) / sin(psi) amplitudes of the rates and an O(eps) "
              "initial mismatch through Eqs 57-58." + at_case(name))
     # Omega_x0, Omega_x1 (Eqs 57-58): structure, given the printed form (no x6, y6 terms)
