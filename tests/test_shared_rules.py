@@ -77,3 +77,22 @@ def test_formulas_typeset_whole_expressions():
     assert mml.count("<math") == 1 and mml.endswith("</math>") and "<mover" in mml
     assert "&#947;" in mml  # gamma is a symbol, not the Gamma function
     assert formulas.markdown_math("x + (f_x/e) A0") == "`x + (f_x/e) A0`"  # not one expression
+
+
+def test_errata_columns_are_typeset_and_whole():
+    from dualspin.audit import errata
+
+    long_expr = " + ".join(f"omega_x**{i}*alpha_dot*C_{i}" for i in range(1, 60))
+    checks = [{"equation": "8", "status": "differs", "printed": long_expr,
+               "derived": "alpha_dot*omega_z", "evidence": "a*b_c | d",
+               "effect": "drift", "formulas": [{"name": "d(T+V)/dt", "expr": long_expr}]}]
+    drift = {"t_end": 1.0, "method": "DOP853", "rtol": 1e-9,
+             "printed": {"H_norm": 1e-5, "energy": 1e-5}, "derived": {"H_norm": 1e-15,
+                                                                     "energy": 1e-15},
+             "max_abs_diff_barred": {"wx_bar": 1e-3}}
+    md = errata.render_errata(checks, {"printed_eom_drift": drift, "numeric_tie":
+                                       {"max_rel_diff": 1e-15}, "ocr_fixes": []},
+                              {"numeric_tie": {"max_rel_diff": 1e-15}})
+    row = next(line for line in md.splitlines() if line.startswith("| 8 |"))
+    assert "…" not in row and row.count("$") == 6  # printed, derived, the effect's formula
+    assert "C_{59}" in row and "\\dot{\\alpha}" in row and "a*b_c \\| d" in row
