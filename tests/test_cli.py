@@ -408,3 +408,22 @@ def test_near_resonance_refused_unless_asked(tmp_path, capsys):
     assert main(args) == 2
     assert "--no-kbm" in _err(capsys)[-1]
     assert main([*args, "--allow-near-resonance"]) == 0
+
+
+def test_atomic_paths_all_or_nothing(tmp_path):
+    """An interrupted block leaves the targets as they were and no temporary file."""
+    from dualspin.io import atomic_paths
+
+    a, b = tmp_path / "a.csv", tmp_path / "sub" / "b.rrd"
+    a.write_text("old\n")
+    with pytest.raises(KeyboardInterrupt), atomic_paths(a, b) as (ta, tb):
+        ta.write_text("new\n")
+        tb.write_text("new\n")
+        raise KeyboardInterrupt
+    assert a.read_text() == "old\n" and not b.exists()
+    assert [p.name for p in tmp_path.rglob("*") if p.is_file()] == ["a.csv"]
+    with atomic_paths(a, b) as (ta, tb):
+        ta.write_text("new\n")
+        tb.write_text("new\n")
+    assert a.read_text() == b.read_text() == "new\n"
+    assert sorted(p.name for p in tmp_path.rglob("*") if p.is_file()) == ["a.csv", "b.rrd"]
