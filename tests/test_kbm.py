@@ -11,6 +11,8 @@ import sympy as sp
 
 from dualspin import kbm
 from dualspin.audit import derivation_kbm as dk
+from dualspin.audit import kbm_numeric as kn
+from dualspin.audit import kbm_verdicts as kv
 from dualspin.audit import paper_kbm as pk
 from dualspin.errors import ParameterError, SingularParameterError
 from dualspin.model.integrate import simulate_tau
@@ -82,25 +84,109 @@ def test_printed_solution_residual_harmonics():
 
 
 def test_verdicts():
-    status = {c["equation"]: c["status"] for c in dk.kbm_checks()}
+    status = {c["equation"]: c["status"] for c in kv.kbm_checks()}
+    assert status["22-25"] == status["27-34"] == status["40"] == status["41"] == "confirmed"
     differs = {"47", "48", "50", "55", "56", "57", "58"}
     incomplete = {"38", "39", "49"}
     assert {k for k, v in status.items() if v == "differs"} == differs
     assert {k for k, v in status.items() if v == "incomplete"} == incomplete
     assert all(v == "confirmed" for k, v in status.items() if k not in differs | incomplete)
-    assert set(status) >= {"22-25", "26", "35", "36", "37", *map(str, range(38, 61))}
+    assert set(status) >= {"22-25", "26", "27-34", "35", "36", "37", *map(str, range(38, 61))}
 
 
-def test_linearisation_closed_form_and_first_order_shifts():
-    for sym, hand in zip(dk.characteristic_coefficients(), dk.characteristic_closed_form(),
-                         strict=True):
-        assert sp.simplify(sym - hand) == 0
+def test_computed_statuses_flip_on_other_input():
+    printed = set(pk.SHORT_TERMS.values())
+    derived = dk.derived_terms()
+    x_p, x_d = ({t for t in s if t[0] == "x"} for s in (printed, derived))
+    assert kv.form_status(x_p, x_d) == "incomplete"  # Omega_x6 sin(psi)
+    assert kv.form_status(x_p | x_d, x_d) == "confirmed"
+    assert kv.form_status(x_p | x_d | {("x", "s", (0, 3))}, x_d) == "differs"
+    z = {t for t in printed if t[0] == "z"}
+    assert kv.form_status(z - {("z", "c", (0, 2))}, z) == "incomplete"
+    f = pk.eq26()
+    assert dk.zeroth_order_residual(f["f_x"], f["f_y"]) == {}
+    wrong = dk.zeroth_order_residual(-f["f_x"], f["f_y"])
+    assert wrong and kv.residual_status(wrong) == "differs"
+    assert kv.ansatz_status({}, []) == "confirmed"
+    assert kv.ansatz_status({"15": {(2, 0)}}, []) == "differs"
+    assert kv.ansatz_status({}, [(1, 0)]) == "differs"
+    assert dk.forcing_outside() == {} and dk.unsolved_harmonics() == []
+
+
+def test_linear_frequencies_are_roots_of_the_characteristic_polynomial():
+    """The generated (c4, c2, c0) are used by kbm; here the symbolic ones, lambdified."""
+    f = sp.lambdify((dk.Ix, dk.Iy, dk.Iz, dk.C, dk.g, dk.eps, dk.b),
+                    dk.characteristic_coefficients())
+    bar, ini = random_inputs(30, seed=7)
+    args = (bar["Ix"], bar["Iy"], bar["Iz"], bar["C"], bar["gamma"], bar["epsilon"], ini["wz"])
+    nu_x, nu_a, ok = kbm.linear_frequencies(*args)
+    c4, c2, c0 = f(*args)
+    assert ok.all()
+    for nu in (nu_x, nu_a):
+        w = nu * nu
+        scale = np.abs(c4) * w * w + np.abs(c2) * w + np.abs(c0)
+        assert np.all(np.abs(c4 * w * w - c2 * w + c0) <= 1e-12 * scale)
+    small = kbm.linear_frequencies(*args[:5], 1e-6, args[6])
+    np.testing.assert_allclose(small[0], 1.0, atol=1e-4)
+    np.testing.assert_allclose(small[1], bar["gamma"], atol=1e-4)
+
+
+def test_first_order_frequency_shifts():
     sh, r = dk.linear_frequency_shifts(), dk.rates()
     assert sp.simplify(sh["nu_x1"] - r["xi1"].subs(dk.e, 0)) == 0
     assert sp.simplify(sh["nu_a1"] - r["psi1"]) == 0
 
 
 # -- numeric library vs symbolic ----------------------------------------------------------
+def test_generated_module_is_regenerated_byte_for_byte():
+    from dualspin.audit import kbm_codegen
+
+    assert kbm_codegen.generate() == kbm_codegen.TARGET.read_text(encoding="utf-8")
+
+
+def _kernel_inputs():
+    bar, ini = random_inputs(400, seed=11)
+    g = bar["gamma"]
+    g[:6] = [0.0, 1.0, 1.0 / 3.0, 1.0 + 1e-9, 1.0 + 1e-3, -1.0]
+    bar["C"][6] = 0.0
+    bar["epsilon"][7], bar["Iy"][7] = 0.3, 5.0  # 1 - eps Iy < 0
+    ini["alpha"][8] = ini["alpha_p"][8] = 0.0  # e = 0
+    return bar, ini
+
+
+@pytest.mark.parametrize("variant", kbm.VARIANTS)
+def test_compiled_map_kernel_equals_the_numpy_path(variant):
+    pytest.importorskip("numba")
+    bar, ini = _kernel_inputs()
+    for limit in (kbm.MAX_FIRST_ORDER, None, 0.05):
+        r1, f1 = kbm.map_rms(bar, ini, variant, limit, compiled=True)
+        r0, f0 = kbm.map_rms(bar, ini, variant, limit, compiled=False)
+        np.testing.assert_array_equal(f1, f0)
+        assert f1.any() and not f1.all()
+        # same expressions, different round-off (numba's scalar powers): 1e-12 where the
+        # first-order ratio is bounded; the unmasked near-singular points amplify it
+        for k in r0:
+            np.testing.assert_allclose(r1[k], r0[k], rtol=1e-12 if limit else 1e-8, err_msg=k)
+            assert np.array_equal(np.isnan(r1[k]), f1 != 0)
+
+
+def test_map_rms_shapes_and_fallback(monkeypatch):
+    from dualspin.kbm import kernel
+
+    bar, ini = random_inputs(12, seed=12)
+    grid = {k: v.reshape(3, 4) for k, v in bar.items()}
+    rms, flags = kbm.map_rms(grid, {k: v[0] for k, v in ini.items()})
+    assert rms["rms_wx"].shape == flags.shape == (3, 4)
+    monkeypatch.setattr(kernel, "numba", None)
+    r0, f0 = kbm.map_rms(grid, {k: v[0] for k, v in ini.items()})
+    np.testing.assert_array_equal(f0, flags)
+    np.testing.assert_allclose(r0["rms_wx"], rms["rms_wx"], rtol=1e-12)
+    with pytest.raises(ParameterError, match="compiled"):
+        kbm.map_rms(grid, ini, compiled=True)
+    with pytest.raises(ParameterError, match="variant"):
+        kbm.map_rms(grid, ini, "exact", compiled=False)
+
+
 @pytest.mark.parametrize("variant", kbm.VARIANTS)
 def test_coefficients_agree_with_symbolic(variant):
     bar, ini = random_inputs(40, seed=1)
@@ -289,11 +375,12 @@ def test_initial_conditions_matched_exactly(variant):
     sol = kbm.solve(bar, ini, variant, max_first_order=None)
     ev = sol.evaluate(0.0)
     # round-off of eps * (sum of coefficients that cancel at tau = 0); near gamma = 1 they
-    # are large (gamma = 1.0017 is among these points: coefficients up to 3e7)
+    # are large (gamma = 1.0017 is among these points: coefficients up to 3e7), and the
+    # generated expanded polynomials in gamma lose a few more digits there (4e-14 of it)
     scale = bar["epsilon"] * np.max(np.abs(np.stack(list(sol.coefficients.values()))), axis=0)
     for v, k in (("wx_bar", "wx"), ("wy_bar", "wy"), ("wz_bar", "wz"), ("alpha_bar", "alpha"),
                  ("alpha_p_bar", "alpha_p")):
-        assert np.all(np.abs(ev[v] - ini[k]) <= 1e-14 * (1 + np.abs(ini[k]) + scale)), v
+        assert np.all(np.abs(ev[v] - ini[k]) <= 1e-14 * (1 + np.abs(ini[k])) + 1e-13 * scale), v
 
 
 def test_printed_initial_mismatch_is_first_order():
@@ -305,7 +392,7 @@ def test_printed_initial_mismatch_is_first_order():
 
 def test_residual_is_second_order_in_eps(case):
     """Max residual of Eqs 15-21 over the phases: derived ~ eps^2, printed ~ eps."""
-    rs = dk.residual_scaling(barred(case), barred_initial(case), epsilons=(0.02, 0.01))
+    rs = kn.residual_scaling(barred(case), barred_initial(case), epsilons=(0.02, 0.01))
     assert rs["derived"][0] / rs["derived"][1] == pytest.approx(4.0, rel=0.1)
     assert rs["printed"][0] / rs["printed"][1] < 3.0
 
@@ -338,7 +425,7 @@ def test_halving_eps_quarters_the_error(case):
 
 def test_improved_rates_cut_the_long_time_phase_error(case):
     """tau = 2000: xi phase error 1.68 rad (derived) -> 0.010 rad (improved)."""
-    pe = dk.phase_errors(case, 2000.0, 0.5)
+    pe = kn.phase_errors(case, 2000.0, 0.5)
     assert abs(pe["derived"]["xi"]) > 1.0
     assert abs(pe["improved"]["xi"]) < 0.05
     assert abs(pe["improved"]["psi"]) < 0.5 * abs(pe["derived"]["psi"])

@@ -93,10 +93,9 @@ def kbm_map(case: Case, grid: ShapeGrid, model: str, variant: str) -> pd.DataFra
     ini = vars(barred_initial(case))
     ok = grid.realisable
     safe = {k: np.where(ok, v, 1.0) for k, v in bar.items()}  # placeholders, masked below
-    sol = kbm.solve(safe, ini, variant)
-    rms = sol.rms()
-    flags = np.where(ok, np.asarray(sol.reason, dtype=object), "not realisable")
-    bad = ~ok | np.asarray(sol.mask, bool)
+    rms, bits = kbm.map_rms(safe, ini, variant)
+    flags = np.where(ok, np.asarray(kbm.reason_text(bits), dtype=object), "not realisable")
+    bad = ~ok | (bits != 0)
     df = pd.DataFrame(
         {
             "k1": grid.k1.ravel(),

@@ -84,21 +84,22 @@ def _ocr_fixes() -> list[dict]:
 
 def kbm_audit() -> dict:
     """Verdicts on Eqs 22-60 and the numeric tie of dualspin.kbm to the symbolic solution."""
-    from dualspin.audit import derivation_kbm
+    from dualspin.audit import kbm_numeric, kbm_verdicts
 
-    tie = derivation_kbm.numeric_tie()
+    tie = kbm_numeric.numeric_tie()
     if not tie["max_rel_diff"] <= TIE_TOLERANCE:
         raise ValidationFailed(f"dualspin.kbm disagrees with the symbolic KBM derivation: {tie}")
     return {
-        "checks": derivation_kbm.kbm_checks(),
+        "checks": kbm_verdicts.kbm_checks(),
         "numeric_tie": tie,
-        "residuals": derivation_kbm.residual_summary(),
+        "residuals": kbm_numeric.residual_summary(),
     }
 
 
 def _key(eq: str):
-    head = "".join(ch for ch in eq if ch.isdigit())
-    return (int(head) if head else 10**6, eq)
+    """Sort key of an equation id ("7", "22-25", "27-34"): its first number."""
+    head = eq.split("-")[0]
+    return (int(head) if head.isdigit() else 10**6, eq)
 
 
 def merge(*audits: dict) -> list[dict]:

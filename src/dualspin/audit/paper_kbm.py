@@ -3,7 +3,8 @@
 Everything is transcribed AS PRINTED in Stabb & Schlack (1993); only OCR and typesetting
 slips that are unambiguous are corrected, each listed in :data:`OCR_FIXES`. Suspected
 misprints of the authors (wrong signs, missing factors, missing terms) are kept as printed;
-:mod:`dualspin.audit.derivation_kbm` re-derives the solution and gives the verdicts.
+:mod:`dualspin.audit.derivation_kbm` re-derives the solution and
+:mod:`dualspin.audit.kbm_verdicts` gives the verdicts.
 
 Symbols: the barred parameters and ``gamma``, ``epsilon``, ``tau`` are those of
 :mod:`dualspin.audit.paper`; the constants of the solution are ``a, b, e, beta_x, beta_a``
@@ -84,7 +85,7 @@ OCR_FIXES = [
         "would have no beta_x+3beta_a term and no beta_x-beta_a term, while solving the "
         "printed constraint Omega_x(0) = Omega_y(0) = 0 with Eqs 38, 39, 59, 60 gives "
         "exactly -(Omega_y2+Omega_x2)/2 cos(beta_x-beta_a) there (see "
-        "derivation_kbm.kbm_checks, Eq 58). The literal line is kept in "
+        "kbm_verdicts.kbm_checks, Eq 58). The literal line is kept in "
         "omega_x1_ocr_literal()",
     },
     {
@@ -141,19 +142,40 @@ def long_term() -> dict[str, sp.Expr]:
     }
 
 
+#: Eqs 38-41, the one definition of the short-term forms: coefficient name ->
+#: (variable, 'c' | 's', (m, n)) for the term name * cos|sin(m xi + n psi) of Omega_x ('x'),
+#: Omega_y ('y'), Omega_z ('z') or tilde-A ('a')
+SHORT_TERMS = {
+    "Omega_x0": ("x", "s", (1, 0)), "Omega_x1": ("x", "c", (1, 0)),
+    "Omega_x2": ("x", "c", (0, 1)), "Omega_x3": ("x", "c", (0, 3)),
+    "Omega_x4": ("x", "c", (1, 2)), "Omega_x5": ("x", "c", (1, -2)),
+    "Omega_y0": ("y", "c", (1, 0)), "Omega_y1": ("y", "s", (1, 0)),
+    "Omega_y2": ("y", "s", (0, 1)), "Omega_y3": ("y", "s", (0, 3)),
+    "Omega_y4": ("y", "s", (1, 2)), "Omega_y5": ("y", "s", (1, -2)),
+    "Omega_z0": ("z", "c", (0, 0)), "Omega_z1": ("z", "c", (0, 2)),
+    "Omega_z2": ("z", "c", (1, -1)), "Omega_z3": ("z", "c", (1, 1)),
+    "A0": ("a", "c", (0, 1)), "A1": ("a", "s", (0, 1)), "A2": ("a", "c", (1, 0)),
+}
+_FORMS = {"wx": "x", "wy": "y", "wz": "z", "alpha": "a"}
+
+
+def short_term(var: str, terms: dict = SHORT_TERMS, coeffs: dict | None = None,
+               phases: tuple = (xi, psi)) -> sp.Expr:
+    """The short-term variation ``var`` (x, y, z, a) of ``terms`` (Eqs 38-41) with the
+    coefficients ``coeffs`` (default: the coefficient symbols) at the phases (xi, psi)."""
+    coeffs = COEFFICIENT_SYMBOLS if coeffs is None else coeffs
+    x, p = phases
+    out = sp.Integer(0)
+    for name, (v, kind, (m, n)) in terms.items():
+        if v == var:
+            arg = m * x + n * p
+            out += coeffs[name] * (sp.cos(arg) if kind == "c" else sp.sin(arg))
+    return out
+
+
 def short_term_forms() -> dict[str, sp.Expr]:
     """Eqs 38-41: the forms of Omega_x, Omega_y, Omega_z, tilde-A in xi, psi."""
-    return {
-        "wx": _S["Omega_x0"] * sp.sin(xi) + _S["Omega_x1"] * sp.cos(xi)
-        + _S["Omega_x2"] * sp.cos(psi) + _S["Omega_x3"] * sp.cos(3 * psi)
-        + _S["Omega_x4"] * sp.cos(xi + 2 * psi) + _S["Omega_x5"] * sp.cos(xi - 2 * psi),
-        "wy": _S["Omega_y0"] * sp.cos(xi) + _S["Omega_y1"] * sp.sin(xi)
-        + _S["Omega_y2"] * sp.sin(psi) + _S["Omega_y3"] * sp.sin(3 * psi)
-        + _S["Omega_y4"] * sp.sin(xi + 2 * psi) + _S["Omega_y5"] * sp.sin(xi - 2 * psi),
-        "wz": _S["Omega_z0"] + _S["Omega_z1"] * sp.cos(2 * psi)
-        + _S["Omega_z2"] * sp.cos(xi - psi) + _S["Omega_z3"] * sp.cos(xi + psi),
-        "alpha": _S["A0"] * sp.cos(psi) + _S["A1"] * sp.sin(psi) + _S["A2"] * sp.cos(xi),
-    }
+    return {k: short_term(v) for k, v in _FORMS.items()}
 
 
 def printed_equations() -> dict[str, tuple[str, sp.Expr]]:

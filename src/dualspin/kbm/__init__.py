@@ -10,9 +10,11 @@ from dualspin.kbm.closed_form import (
     KBMSolution,
     first_order_ratio,
     linear_frequencies,
+    reason_text,
     solve,
     solve_case,
 )
+from dualspin.kbm.kernel import map_rms
 
 __all__ = [
     "COEFFICIENT_NAMES",
@@ -24,6 +26,8 @@ __all__ = [
     "KBMSolution",
     "first_order_ratio",
     "linear_frequencies",
+    "map_rms",
+    "reason_text",
     "solve",
     "solve_case",
 ]

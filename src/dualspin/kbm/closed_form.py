@@ -51,18 +51,14 @@ from functools import reduce
 import numpy as np
 
 from dualspin.errors import ParameterError, SingularParameterError
+from dualspin.kbm import generated as G
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import Barred, BarredInitial, barred, barred_initial
 
 VARIANTS = ("printed", "derived", "improved")
 PARAMETER_KEYS = ("Ix", "Iy", "Iz", "C", "gamma", "epsilon")
 INITIAL_KEYS = ("wx", "wy", "wz", "alpha", "alpha_p")
-COEFFICIENT_NAMES = (
-    *(f"Omega_x{i}" for i in range(7)),
-    *(f"Omega_y{i}" for i in range(7)),
-    *(f"Omega_z{i}" for i in range(4)),
-    "A0", "A1", "A2",
-)
+COEFFICIENT_NAMES = G.COEFFICIENTS
 #: singularity flags (bits) and their reasons
 REASONS = {
     1: "gamma=0",
@@ -108,6 +104,22 @@ def _shape(p: dict, q: dict) -> tuple[int, ...]:
         raise ParameterError("shape", f"parameters do not broadcast together: {shapes}") from None
 
 
+def _inputs(bar, init, variant, max_first_order):
+    """Checked parameter and initial arrays and their broadcast shape."""
+    if variant not in VARIANTS:
+        raise ParameterError("variant", f"must be one of {VARIANTS}, got {variant!r}")
+    if max_first_order is not None and not (
+            isinstance(max_first_order, int | float) and not isinstance(max_first_order, bool)
+            and max_first_order > 0):
+        raise ParameterError("max_first_order", f"must be a number > 0 or None, got "
+                                                f"{max_first_order!r}")
+    p, s = _arrays(bar, PARAMETER_KEYS, "bar"), _arrays(init, INITIAL_KEYS, "init")
+    shape = _shape(p, s)
+    if np.any(p["epsilon"] <= 0.0):
+        raise ParameterError("bar.epsilon", "must be > 0 everywhere")
+    return p, s, shape
+
+
 # -- constants and frequencies ---------------------------------------------------------
 def _unit(x, y, r):
     """(cos, sin) of the angle of (x, y) with radius r; angle 0 where r = 0."""
@@ -129,20 +141,12 @@ def linear_frequencies(Ix, Iy, Iz, C, gamma, epsilon, b):
         y' - k x + Iy alpha'' - h alpha = 0
         alpha'' + (gamma^2 - h/Iy) alpha + eps y' + r x = 0,
 
-    whose characteristic polynomial is c4 s^4 + c2 s^2 + c0 (s = i nu) with
-    c4 = 1 - eps Iy, c2 = gamma^2 - h/Iy + eps h + k^2 + k r Iy + G (k eps + r),
-    c0 = k^2 (gamma^2 - h/Iy) - k r h. nu_x is the root that tends to 1, nu_a the one that
-    tends to gamma as eps -> 0. Returns (nu_x, nu_a, ok) with ok False where the roots are
-    not real and positive (values NaN there).
+    whose characteristic polynomial is c4 s^4 + c2 s^2 + c0 (s = i nu), c4, c2, c0 generated
+    from :func:`dualspin.audit.derivation_kbm.characteristic_coefficients`. nu_x is the root
+    that tends to 1, nu_a the one that tends to gamma as eps -> 0. Returns (nu_x, nu_a, ok)
+    with ok False where the roots are not real and positive (values NaN there).
     """
-    D = Ix - Iz
-    k = 1.0 + epsilon * (C - 1.0) * b
-    G = epsilon * (D + Iy) * b
-    h = epsilon**2 * D * b * b
-    r = epsilon**2 * D * b / Iy
-    c4 = 1.0 - epsilon * Iy
-    c2 = gamma**2 - h / Iy + epsilon * h + k * k + k * r * Iy + G * (k * epsilon + r)
-    c0 = k * k * (gamma**2 - h / Iy) - k * r * h
+    c4, c2, c0 = G.characteristic(Ix, Iy, Iz, C, gamma, epsilon, b)
     disc = c2 * c2 - 4.0 * c4 * c0
     with np.errstate(invalid="ignore", divide="ignore"):
         big = (c2 + np.sqrt(disc)) / (2.0 * c4)  # NaN where disc < 0
@@ -181,6 +185,20 @@ def _flags(p, variant, nu_a, lin_ok=None):
     return f
 
 
+def reason_text(flags) -> np.ndarray:
+    """The uint8 bit flags of :data:`REASONS` as text ("" where 0, reasons joined by "; ")."""
+    flags = np.asarray(flags)
+    texts = {}
+    for v in np.unique(flags):
+        if v:
+            texts[int(v)] = "; ".join(t for bit, t in REASONS.items() if v & bit)
+    width = max((len(t) for t in texts.values()), default=1)
+    out = np.full(flags.shape, "", dtype=f"<U{width}")
+    for v, t in texts.items():
+        out[flags == v] = t
+    return out
+
+
 # -- the solution ------------------------------------------------------------------------
 @dataclass
 class KBMSolution:
@@ -211,15 +229,7 @@ class KBMSolution:
     @property
     def reason(self) -> np.ndarray:
         """Array of str, "" where the solution is fine (built from :attr:`flags`)."""
-        texts = {}
-        for v in np.unique(self.flags):
-            if v:
-                texts[int(v)] = "; ".join(t for bit, t in REASONS.items() if v & bit)
-        width = max((len(t) for t in texts.values()), default=1)
-        out = np.full(self.shape, "", dtype=f"<U{width}")
-        for v, t in texts.items():
-            out[self.flags == v] = t
-        return out
+        return reason_text(self.flags)
 
     def _phases(self, tau, rates=None):
         tau = np.asarray(tau, dtype=float)
@@ -234,25 +244,13 @@ class KBMSolution:
         """Eqs 27-30 at ``tau``: wx_bar, wy_bar, wz_bar, alpha_bar and alpha_p_bar
         (= d alpha_bar/d tau, differentiated analytically); shape S + tau.shape."""
         xi, psi, ex = self._phases(tau)
-        c, k = self.constants, {n: v[ex] for n, v in self.coefficients.items()}
+        c = self.constants
         eps = c["epsilon"][ex]
         a, e, b = c["a"][ex], c["e"][ex], c["b"][ex]
         cx, sx, cp, sp = np.cos(xi), np.sin(xi), np.cos(psi), np.sin(psi)
-        c2p, s2p = cp * cp - sp * sp, 2.0 * sp * cp
-        c3p, s3p = c2p * cp - s2p * sp, s2p * cp + c2p * sp
-        cxp2, sxp2 = cx * c2p - sx * s2p, sx * c2p + cx * s2p  # xi + 2 psi
-        cxm2, sxm2 = cx * c2p + sx * s2p, sx * c2p - cx * s2p  # xi - 2 psi
-        cxp1, cxm1 = cx * cp - sx * sp, cx * cp + sx * sp  # xi + psi, xi - psi
-        om_x = (k["Omega_x0"] * sx + k["Omega_x1"] * cx + k["Omega_x2"] * cp
-                + k["Omega_x3"] * c3p + k["Omega_x4"] * cxp2 + k["Omega_x5"] * cxm2
-                + k["Omega_x6"] * sp)
-        om_y = (k["Omega_y0"] * cx + k["Omega_y1"] * sx + k["Omega_y2"] * sp
-                + k["Omega_y3"] * s3p + k["Omega_y4"] * sxp2 + k["Omega_y5"] * sxm2
-                + k["Omega_y6"] * cp)
-        om_z = k["Omega_z0"] + k["Omega_z1"] * c2p + k["Omega_z2"] * cxm1 + k["Omega_z3"] * cxp1
-        at = k["A0"] * cp + k["A1"] * sp + k["A2"] * cx
-        dat = (c["nu_precession"][ex] * (-k["A2"] * sx)
-               + c["nu_torsion"][ex] * (-k["A0"] * sp + k["A1"] * cp))
+        om_x, om_y, om_z, at, dat_dxi, dat_dpsi = G.short_term(
+            cx, sx, cp, sp, *(self.coefficients[n][ex] for n in COEFFICIENT_NAMES))
+        dat = c["nu_precession"][ex] * dat_dxi + c["nu_torsion"][ex] * dat_dpsi
         return {
             "wx_bar": a * cx + c["f_x"][ex] * cp + eps * om_x,
             "wy_bar": a * sx + c["f_y"][ex] * sp + eps * om_y,
@@ -344,154 +342,45 @@ def solve(bar, init, variant: str = "derived",
     ~0.12 there) and leaves everything of a usable size; pass a smaller fraction for a
     stricter cut.
     """
-    if variant not in VARIANTS:
-        raise ParameterError("variant", f"must be one of {VARIANTS}, got {variant!r}")
-    if max_first_order is not None and not (
-            isinstance(max_first_order, int | float) and not isinstance(max_first_order, bool)
-            and max_first_order > 0):
-        raise ParameterError("max_first_order", f"must be a number > 0 or None, got "
-                                                f"{max_first_order!r}")
-    p, s = _arrays(bar, PARAMETER_KEYS, "bar"), _arrays(init, INITIAL_KEYS, "init")
-    shape = _shape(p, s)
-    if np.any(p["epsilon"] <= 0.0):
-        raise ParameterError("bar.epsilon", "must be > 0 everywhere")
+    p, s, shape = _inputs(bar, init, variant, max_first_order)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         return _solve(p, s, variant, shape, max_first_order)
 
 
-class _Basics:
-    """Per-point quantities shared by the coefficient formulas (Eqs 22-26 at tau = 0)."""
-
-    def __init__(self, p, s):
-        g = p["gamma"]
-        self.g, self.C, self.Iy, self.eps = g, p["C"], p["Iy"], p["epsilon"]
-        self.D = p["Ix"] - p["Iz"]
-        self.g2 = g * g
-        self.gm, self.gp = g - 1.0, g + 1.0
-        self.q = 1.0 / (self.gm * self.gp)  # 1/(gamma^2 - 1)
-        self.Iyq = self.Iy * self.q
-        self.kf = self.g2 * self.Iyq  # f_x / e = gamma^2 Iy/(gamma^2 - 1)
-        acx, asx = s["wx"] - self.kf * s["alpha"], s["wy"] + self.kf * s["alpha_p"]
-        ecx, esx = s["alpha"], s["alpha_p"] / -g
-        self.a, self.e = np.sqrt(acx * acx + asx * asx), np.sqrt(ecx * ecx + esx * esx)
-        self.cx, self.sx = _unit(acx, asx, self.a)  # cos, sin of beta_x
-        self.ca, self.sa = _unit(ecx, esx, self.e)  # cos, sin of beta_a
-        self.b = s["wz"]
-        self.e2 = self.e * self.e
-        self.De2 = self.D * self.e2
-        self.cc, self.ss = self.cx * self.ca, self.sx * self.sa
-        self.cs, self.sc = self.cx * self.sa, self.sx * self.ca
-        self.c2a, self.s2a = self.ca * self.ca - self.sa * self.sa, 2.0 * self.sa * self.ca
-        self.c3a = self.c2a * self.ca - self.s2a * self.sa
-        self.s3a = self.s2a * self.ca + self.c2a * self.sa
+def _constants(p, s):
+    """Eqs 22-25 at tau = 0: a, b, e, cos and sin of beta_x and beta_a."""
+    acx, asx, ecx, esx = G.initial(s["wx"], s["wy"], s["wz"], s["alpha"], s["alpha_p"],
+                                   p["gamma"], p["Iy"])
+    a, e = np.sqrt(acx * acx + asx * asx), np.sqrt(ecx * ecx + esx * esx)
+    return (a, s["wz"], e, *_unit(acx, asx, a), *_unit(ecx, esx, e))
 
 
-def _rates(k: _Basics, p, variant):
-    """xi1, psi1 (Eqs 36-37) and the phase rates nu_x, nu_a, kappa of the variant."""
-    xi1 = (k.C - 1.0) * k.b + 0.25 * k.De2 - 0.5 * k.Iyq  # Eq 36
-    psi1 = 0.5 * k.g * k.kf  # Eq 37: gamma^3 Iy/(2(gamma^2 - 1)) = f_y/(2e)
+def _rates(p, variant, b, rates):
+    """Phase rates nu_x, nu_a, kappa = (nu_a - gamma)/eps of the variant (and lin_ok)."""
+    g, eps = p["gamma"], p["epsilon"]
+    xi1, psi1, xi1_e = rates[2:]
     if variant == "improved":
-        wx_lin, nu_a, lin_ok = linear_frequencies(p["Ix"], k.Iy, p["Iz"], k.C, k.g, k.eps, k.b)
-        return xi1, psi1, wx_lin + 0.25 * k.eps * k.De2, nu_a, (nu_a - k.g) / k.eps, lin_ok
-    return xi1, psi1, 1.0 + k.eps * xi1, k.g + k.eps * psi1, psi1, None
-
-
-def _omega_z(k: _Basics):
-    """Eqs 42-45 (confirmed by the derivation)."""
-    z1 = k.e2 * (2.0 * k.b * k.D + k.kf * (k.Iy - 2.0 * k.D)) * (-0.25 / k.C)
-    aec = k.a * k.e * (0.5 / k.C)
-    gIy = k.g * k.Iy
-    z2 = aec * (k.D - gIy / k.gm)
-    z3 = aec * (k.D - gIy / k.gp)
-    z0 = -(z1 * k.c2a + z2 * (k.cc + k.ss) + z3 * (k.cc - k.ss))
-    return z0, z1, z2, z3
-
-
-def _tilde_a(k: _Basics, variant, nu_x, nu_a, kappa):
-    """Eqs 46-48 (printed), or A0, A1 from tilde-A(0) = 0 and alpha'(0) exact."""
-    A2 = -k.a * k.q
-    if variant == "printed":
-        return -A2 * (k.cc + k.ss / k.g), A2 * (k.sc / k.g - k.cs), A2
-    r = nu_x / nu_a
-    ek = k.e * kappa / nu_a * k.sa
-    return -A2 * (k.cc + r * k.ss) - ek * k.sa, A2 * (r * k.sc - k.cs) + ek * k.ca, A2
-
-
-def _forced(k: _Basics, variant):
-    """Particular coefficients of Omega_x, Omega_y at psi, 3 psi, xi +- 2 psi (Eqs 49-56)."""
-    u = k.kf * k.q  # gamma^2 Iy q^2
-    t3 = 0.75 * u * k.De2  # 3 e^2 gamma^2 Iy D q^2 / 4
-    t4 = k.b * (k.D + k.Iy) * k.q
-    b1c = k.b * (1.0 - k.C)
-    x2 = -k.e * k.g2 * (u * k.Iyq + b1c * (k.g2 + 1.0) * k.Iyq * k.q - t3 - t4)  # Eq 49
-    y2c = b1c * 2.0 * (u if variant != "printed" else k.Iyq * k.q)  # Eq 50 misses gamma^2
-    y2 = -k.e * k.g * (0.5 * u * k.Iyq * k.g2 * (3.0 - k.g2) + y2c - t3 - t4)
-    x3 = 2.25 * k.g2 * k.kf * k.e * k.De2 / ((3.0 * k.g - 1.0) * (3.0 * k.g + 1.0))
-    y3 = x3 / (3.0 * k.g)
-    ae2d = k.a * k.De2 / (16.0 * k.g)
-    h4, h5 = 1.0 + 2.0 * k.g, 1.0 - 2.0 * k.g
-    y4 = ae2d * h4 / k.gp
-    x4 = y4 * h4
-    y5 = ae2d * h5 / (k.gm if variant != "printed" else -k.gm)  # Eqs 55-56: wrong sign
-    x5 = y5 * h5
-    return x2, y2, x3, y3, x4, y4, x5, y5
-
-
-def _xi_terms(k: _Basics, variant, K, x2, y2, x3, y3, x4, y4, x5, y5, x6, y6):
-    """Omega_x0, Omega_x1: Eqs 57-58 as printed, or Omega_x(0) = Omega_y(0) = 0 solved."""
-    cx, sx = k.cx, k.sx
-    c2x, s2x = cx * cx - sx * sx, 2.0 * sx * cx
-    cpp, spp = c2x * k.c2a - s2x * k.s2a, s2x * k.c2a + c2x * k.s2a  # 2 beta_x + 2 beta_a
-    cpm, spm = c2x * k.c2a + s2x * k.s2a, s2x * k.c2a - c2x * k.s2a  # 2 beta_x - 2 beta_a
-    if variant == "printed":
-        # Eqs 57-58 as printed (Eq 58 OCR-fixed) with their sin/cos pairs of beta_x +- beta_a
-        # and beta_x +- 3 beta_a combined: e.g. (y2 - x2) sin(bx+ba) - (y2 + x2) sin(bx-ba)
-        # = 2 (y2 cx sa - x2 sx ca)
-        first = 0.125 * k.a * (k.De2 - 2.0 * k.Iyq)  # a[D(g^2-1)e^2 - 2Iy]/2 / [4(g^2-1)]
-        x0 = (-first * s2x + y2 * k.cs - x2 * k.sc + y3 * cx * k.s3a - x3 * sx * k.c3a
-              + 0.5 * ((x4 - x5 + y4 - y5) * k.s2a + (y4 - x4) * spp + (x5 - y5) * spm))
-        x1 = (first * c2x - y2 * k.ss - x2 * k.cc - y3 * sx * k.s3a - x3 * cx * k.c3a
-              + 0.5 * ((y4 - x4) * cpp + (y5 - x5) * cpm - (x4 + x5 + y4 + y5) * k.c2a))
-        return x0, x1
-    # x0 = -X sin bx + Y cos bx - K sin bx cos bx, x1 = -X cos bx - Y sin bx + K sin^2 bx,
-    # X, Y = Omega_x(0), Omega_y(0) without their xi terms; written out in bx +- 2 ba
-    x0 = (-x2 * k.sc - x6 * k.ss - x3 * sx * k.c3a + y2 * k.cs + y6 * k.cc + y3 * cx * k.s3a
-          - K * sx * cx + 0.5 * ((x4 + y4 - x5 - y5) * k.s2a + (y4 - x4) * spp
-                                 + (y5 - x5) * spm))
-    x1 = (-x2 * k.cc - x6 * k.cs - x3 * cx * k.c3a - y2 * k.ss - y6 * k.sc - y3 * sx * k.s3a
-          + K * sx * sx - 0.5 * ((x4 + y4 + x5 + y5) * k.c2a + (x4 - y4) * cpp
-                                 + (x5 - y5) * cpm))
-    return x0, x1
+        wx_lin, nu_a, lin_ok = linear_frequencies(p["Ix"], p["Iy"], p["Iz"], p["C"], g, eps, b)
+        return wx_lin + eps * xi1_e, nu_a, (nu_a - g) / eps, lin_ok
+    return 1.0 + eps * xi1, g + eps * psi1, psi1, None
 
 
 def _solve(p, s, variant, shape, max_first_order) -> KBMSolution:
-    k = _Basics(p, s)
-    xi1, psi1, nu_x, nu_a, kappa, lin_ok = _rates(k, p, variant)
+    a, b, e, cx, sx, ca, sa = _constants(p, s)
+    g = p["gamma"]
+    base = (cx, sx, ca, sa, a, b, e, g, p["Ix"], p["Iy"], p["Iz"], p["C"])
+    rates = G.rates(a, b, e, g, p["Ix"], p["Iy"], p["Iz"], p["C"])
+    nu_x, nu_a, kappa, lin_ok = _rates(p, variant, b, rates)
     flags = _flags(p, variant, nu_a, lin_ok)
-    z0, z1, z2, z3 = _omega_z(k)
-    A0, A1, A2 = _tilde_a(k, variant, nu_x, nu_a, kappa)
-    x2, y2, x3, y3, x4, y4, x5, y5 = _forced(k, variant)
     if variant == "printed":
-        x6 = y6 = np.zeros(())
-    else:  # responses to the homogeneous A0 cos(psi), A1 sin(psi) through Iy alpha''
-        kA0 = k.kf * A0
-        x2 = x2 + kA0
-        y2 = y2 + k.g * kA0
-        x6 = k.kf * A1
-        y6 = -k.g * x6
-    K = 0.25 * k.a * (k.De2 + 2.0 * k.Iyq)  # Omega_x1 - Omega_y1 (Eq 60)
-    x0, x1 = _xi_terms(k, variant, K, x2, y2, x3, y3, x4, y4, x5, y5, x6, y6)
-    y0, y1 = -x0, x1 - K  # Eqs 59-60
-
-    coefficients = dict(zip(COEFFICIENT_NAMES, (
-        x0, x1, x2, x3, x4, x5, x6, y0, y1, y2, y3, y4, y5, y6, z0, z1, z2, z3, A0, A1, A2),
-        strict=True))
-    fx = k.kf * k.e
-    constants = {"a": k.a, "b": k.b, "e": k.e, "beta_x": np.arctan2(k.sx, k.cx),
-                 "beta_a": np.arctan2(k.sa, k.ca), "f_x": fx, "f_y": k.g * fx,
-                 "gamma": k.g, "xi1": xi1, "psi1": psi1, "nu_precession": nu_x,
-                 "nu_torsion": nu_a, "epsilon": k.eps}
-    del k
+        values = G.printed(*base)
+    else:
+        values = G.derived(*base, nu_x, nu_a, kappa)
+    coefficients = dict(zip(COEFFICIENT_NAMES, values, strict=True))
+    constants = {"a": a, "b": b, "e": e, "beta_x": np.arctan2(sx, cx),
+                 "beta_a": np.arctan2(sa, ca), "f_x": rates[0], "f_y": rates[1],
+                 "gamma": g, "xi1": rates[2], "psi1": rates[3], "nu_precession": nu_x,
+                 "nu_torsion": nu_a, "epsilon": p["epsilon"]}
     flags = np.broadcast_to(flags, shape)
     if max_first_order is not None:
         raw = KBMSolution(variant, constants, coefficients, flags != 0, flags)
@@ -504,7 +393,7 @@ def _solve(p, s, variant, shape, max_first_order) -> KBMSolution:
         for n, v in dct.items():
             if bad and n not in ("gamma", "epsilon", "b", "e"):
                 v = np.where(mask, np.nan, v)
-            dct[n] = v if np.shape(v) == shape else np.broadcast_to(v, shape)
+            dct[n] = np.asarray(v) if np.shape(v) == shape else np.broadcast_to(v, shape)
     params = {n: np.broadcast_to(v, shape) for n, v in p.items()}
     return KBMSolution(variant, constants, coefficients, mask, flags, params)
 
