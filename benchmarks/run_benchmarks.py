@@ -35,6 +35,7 @@ see the load averages in ``machine``).
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import resource
@@ -64,7 +65,7 @@ from dualspin.model.shapes import realisable_k, tip_inertia
 
 ROOT = Path(__file__).resolve().parents[1]
 RTOL, ATOL = 1e-10, 1e-12
-GOALS = {"kbm_points_per_s": 5e6, "speedup_vs_baseline": 100.0, "map101_seconds": 600.0}
+GOALS = {"kbm_points_per_s": 25e6, "speedup_vs_baseline": 100.0, "map101_seconds": 600.0}
 MiB = 2**20
 
 
@@ -361,17 +362,24 @@ def kbm_section(sizes, eval_n: int, variant: str | None) -> dict:
         bar = barred_arrays(base, grid.Ix, grid.Iy, grid.Iz)
         return {key: np.where(grid.realisable, v, 1.0) for key, v in bar.items()}
 
-    def coeffs_rms(bar):
-        return kbm.solve(bar, ini, variant).rms()
+    def coeffs_rms(bar, compiled):
+        return kbm.map_rms(bar, ini, variant, compiled=compiled)
 
+    from dualspin.kbm import kernel
+
+    paths = {"numpy": False, **({"fused": True} if kernel.numba is not None else {})}
     rows = []
     for n in sizes:
         bar = inputs(n)
-        coeffs_rms(bar)  # warm-up
-        _, tm = timed(lambda bar=bar: coeffs_rms(bar), 5 if n < 201 else 3)
-        _, peak = peak_traced(lambda bar=bar: coeffs_rms(bar))
-        rows.append({"n": n, "points": n * n, "points_per_s": n * n / tm["best_s"],
-                     "timing": tm, "peak_traced_MiB": peak})
+        row = {"n": n, "points": n * n}
+        for name, compiled in paths.items():
+            coeffs_rms(bar, compiled)  # warm-up (and the one-off compile of the fused loop)
+            _, tm = timed(lambda bar=bar, c=compiled: coeffs_rms(bar, c), 5 if n < 201 else 3)
+            _, peak = peak_traced(lambda bar=bar, c=compiled: coeffs_rms(bar, c))
+            row[name] = {"points_per_s": n * n / tm["best_s"], "timing": tm,
+                         "peak_traced_MiB": peak}
+        row["points_per_s"] = row[list(paths)[-1]]["points_per_s"]
+        rows.append(row)
     # the solution at 1000 tau values per point, on an eval_n^2 grid in chunks of 2000 points
     bar = inputs(eval_n)
     tau = np.linspace(0.0, 200.0, 1000)
@@ -389,9 +397,14 @@ def kbm_section(sizes, eval_n: int, variant: str | None) -> dict:
     _, ev_peak = peak_traced(evaluate_one_chunk)  # the peak is that of one chunk
     top = rows[-1]
     return {
-        "what": f"kbm.solve(bar, init, {variant!r}).rms() over an n x n (k1, k2) grid, shape "
-                f"model {model}, one core (numpy)",
+        "what": f"kbm.map_rms(bar, init, {variant!r}) (coefficients + RMS, what the KBM map "
+                f"computes) over an n x n (k1, k2) grid, shape model {model}, one core: the "
+                "numpy path (solve(...).rms(), whole-array operations) and the fused numba "
+                "loop (the same generated expressions per point) in the same run; "
+                "points_per_s is that of the path the map uses (fused when numba is there)",
         "points_per_s": top["points_per_s"], "grid_n": top["n"], "sizes": rows,
+        "numpy_points_per_s": top["numpy"]["points_per_s"],
+        "fused_points_per_s": top["fused"]["points_per_s"] if "fused" in top else None,
         "evaluate": {"grid_n": eval_n, "tau_values": len(tau),
                      "points_per_s": npts / ev_t["best_s"],
                      "samples_per_s": npts * len(tau) / ev_t["best_s"], "timing": ev_t,
@@ -506,18 +519,28 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="results/bench/bench.json")
     ap.add_argument("--quick", action="store_true", help="smoke run (~30 s): small sizes")
     ap.add_argument("--kbm-variant", default=None, help="KBM variant (default: figures.variant)")
+    ap.add_argument("--only", choices=("kbm",), default=None,
+                    help="re-measure one section and update it in an existing --out file")
     args = ap.parse_args(argv)
     cfg = config()
     t_start = time.perf_counter()
-    bench = {"machine": machine(), "quick": args.quick}
-    bench["jit"] = jit(cold=not args.quick)
-    bench["baseline"], bench["fast_path"], bench["profile"] = trajectories(args.quick, cfg)
-    bench["numerical_map"] = numerical_map((21, 51) if args.quick else (21, 51, 101, 201),
-                                           (21,) if args.quick else (21, 51), cfg)
-    bench["kbm"] = kbm_section((21, 51) if args.quick else (21, 51, 101, 201),
-                               51 if args.quick else 201, args.kbm_variant)
-    bench["peer"] = peer_section(cfg, args.quick)
-    bench["snakemake"] = snakemake_section()
+    out = Path(args.out)
+    out = out if out.is_absolute() else ROOT / out
+    kbm_args = ((21, 51) if args.quick else (21, 51, 101, 201), 51 if args.quick else 201,
+                args.kbm_variant)
+    if args.only:
+        bench = json.loads(out.read_text(encoding="utf-8"))
+        bench["kbm"] = kbm_section(*kbm_args)
+        bench["kbm"]["machine"] = {**machine(), "load_average_end": list(os.getloadavg())}
+    else:
+        bench = {"machine": machine(), "quick": args.quick}
+        bench["jit"] = jit(cold=not args.quick)
+        bench["baseline"], bench["fast_path"], bench["profile"] = trajectories(args.quick, cfg)
+        bench["numerical_map"] = numerical_map((21, 51) if args.quick else (21, 51, 101, 201),
+                                               (21,) if args.quick else (21, 51), cfg)
+        bench["kbm"] = kbm_section(*kbm_args)
+        bench["peer"] = peer_section(cfg, args.quick)
+        bench["snakemake"] = snakemake_section()
     kbm_rate = bench["kbm"]["points_per_s"]
     bench["goals"] = {
         "kbm_points_per_s": {"target": GOALS["kbm_points_per_s"], "measured": kbm_rate,
@@ -531,13 +554,14 @@ def main(argv=None) -> int:
             "measured": bench["numerical_map"]["map101_seconds"],
             "met": bench["numerical_map"]["map101_seconds"] <= GOALS["map101_seconds"]},
     }
-    bench["machine"]["load_average_end"] = list(os.getloadavg())
-    bench["machine"]["max_rss_MiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    bench["total_s"] = time.perf_counter() - t_start
-    out = Path(args.out)
-    write_json(bench, out if out.is_absolute() else ROOT / out)
+    if not args.only:
+        bench["machine"]["load_average_end"] = list(os.getloadavg())
+        bench["machine"]["max_rss_MiB"] = (
+            resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+        bench["total_s"] = time.perf_counter() - t_start
+    write_json(bench, out)
     g = bench["goals"]
-    print(f"wrote {args.out} in {bench['total_s']:.0f} s: "
+    print(f"wrote {args.out} in {time.perf_counter() - t_start:.0f} s: "
           f"speedup {g['speedup_vs_baseline']['measured']:.0f}x, "
           f"101^2 map {g['map101_seconds']['measured']:.0f} s, KBM {kbm_rate} points/s")
     return 0

@@ -35,11 +35,11 @@ shape"); :meth:`KBMSolution.evaluate` with ``tau`` of shape T returns arrays of 
 S + T (parameters of shape S and tau of shape (N,) give (*S, N)). Inputs keep their own
 shapes in the arithmetic (scalars stay scalars); outputs are broadcast views.
 
-Speed: coefficients + RMS are ~250 whole-array numpy operations. On a 201 x 201 grid the
-arithmetic runs at ~6 million points/s; with glibc's default malloc the freed temporaries
-are returned to the OS and re-faulted on every call (~5000 page faults per call), which
-can halve that. ``GLIBC_TUNABLES=glibc.malloc.mmap_threshold=268435456:``
-``glibc.malloc.trim_threshold=268435456`` in the environment of a sweep process avoids it.
+Every coefficient, the initial constants, the rates and the linearisation's characteristic
+polynomial come from :mod:`dualspin.kbm.generated`, which :mod:`dualspin.audit.kbm_codegen`
+writes from the sympy derivation; nothing of Eqs 26-60 is typed here. Speed: the whole-array
+path allocates a temporary per operation; for maps :func:`dualspin.kbm.map_rms` runs the same
+expressions fused per point (numba), ~9x faster in the same run.
 """
 
 from __future__ import annotations
