@@ -144,6 +144,21 @@ def test_generated_module_is_regenerated_byte_for_byte():
     assert kbm_codegen.generate() == kbm_codegen.TARGET.read_text(encoding="utf-8")
 
 
+def test_library_runs_without_sympy_and_numba():
+    """The core install has neither: kbm imports and maps on the numpy path."""
+    import subprocess
+    import sys
+
+    code = ("import sys; sys.modules['sympy'] = None; sys.modules['numba'] = None\n"
+            "from dualspin import kbm\n"
+            "bar = dict(Ix=4.4, Iy=3.5, Iz=3.5, C=5 / 3, gamma=[0.3, 1 + 1e-9], epsilon=0.01)\n"
+            "ini = dict(wx=0.6, wy=0.1, wz=0.9, alpha=0.1, alpha_p=0.02)\n"
+            "rms, flags = kbm.map_rms(bar, ini)\n"
+            "assert list(flags) == [0, 128] and rms['rms_wx'][0] > 0, (rms, flags)\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+
+
 def _kernel_inputs():
     bar, ini = random_inputs(400, seed=11)
     g = bar["gamma"]
