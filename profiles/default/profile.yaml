@@ -3,6 +3,3 @@ cores: all
 rerun-triggers: [mtime, params, input, code]
 printshellcmds: true
 show-failed-logs: true
-set-resources:
-  numerical_map_chunk:
-    mem_mb: 2000

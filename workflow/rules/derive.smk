@@ -10,6 +10,10 @@ rule tip_inertia:
         "benchmarks/tip_inertia.tsv"
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
     params:
         mass=config["sweep"]["mass"],
         density=config["sweep"]["density"],
@@ -27,9 +31,10 @@ rule derive_eom:
         "benchmarks/derive_eom.tsv"
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
     resources:
-        mem_mb=2000,
-        runtime=20,
+        mem_mb=1000,
+        runtime=10,
     params:
         case=config["case"],
         t_end=config["derivation"]["printed_eom_t_end"],
@@ -47,9 +52,10 @@ rule derive_kbm:
         "benchmarks/derive_kbm.tsv"
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
     resources:
-        mem_mb=4000,
-        runtime=30,
+        mem_mb=1500,
+        runtime=20,
     params:
         code=PKG_DIGEST,
     script:
@@ -69,6 +75,10 @@ rule errata:
         "benchmarks/errata.tsv"
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
     params:
         code=PKG_DIGEST,
     script:

@@ -15,6 +15,10 @@ rule fig3:
         "logs/figures/fig3.log",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
     params:
         figures=config["figures"],
         code=figure_digest("fig3"),
@@ -37,6 +41,10 @@ rule fig4:
         "logs/figures/fig4.log",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
     params:
         figures=config["figures"],
         code=figure_digest("fig4"),
@@ -62,6 +70,10 @@ rule fig5_8:
         n="[5-8]",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
     params:
         figures=config["figures"],
         code=figure_digest("fig5_8"),
@@ -86,6 +98,10 @@ rule fig_validity:
         "logs/figures/fig_validity.log",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
     params:
         figures=config["figures"],
         code=figure_digest("fig_validity"),
@@ -111,6 +127,10 @@ rule fig_epsilon:
         "logs/figures/fig_epsilon.log",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
     params:
         figures=config["figures"],
         code=figure_digest("fig_epsilon"),
@@ -135,6 +155,10 @@ rule fig_pointing:
         "logs/figures/fig_pointing.log",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
     params:
         figures=config["figures"],
         code=figure_digest("fig_pointing"),

@@ -56,6 +56,10 @@ rule fig_peer:
         "logs/figures/fig_peer.log",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
     params:
         code=PKG_DIGEST,
     script:

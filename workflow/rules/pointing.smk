@@ -10,8 +10,10 @@ rule nutation_map:
         "benchmarks/nutation_map.tsv"
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
+        runtime=10,
     params:
         case=config["case"],
         sweep=config["sweep"],

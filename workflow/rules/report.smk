@@ -30,6 +30,10 @@ rule report:
         "logs/report.log",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
     params:
         config={"figures": config["figures"], "paper_case": config["paper_case"]},
         code=PKG_DIGEST,

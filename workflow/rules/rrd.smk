@@ -12,8 +12,10 @@ rule record_case:
         "benchmarks/record_case/{case}.tsv"
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=500,
+        runtime=10,
     params:
         case=lambda w: VALIDATION_CASES[w.case],
         stride=RECORDING_STRIDE,
@@ -35,8 +37,10 @@ rule record_map_point:
         "logs/record_map_point/{model}_k1_{k1}_k2_{k2}.log",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=500,
+        runtime=10,
     params:
         case=config["case"],
         sweep=config["sweep"],

@@ -12,8 +12,8 @@ rule sweep_chunk:
         "../envs/pipeline.yaml"
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=10,
+        mem_mb=500,
+        runtime=5,
     params:
         case=config["case"],
         sweep=config["sweep"],
@@ -33,6 +33,10 @@ rule sweep_gather:
         "benchmarks/sweep_gather.tsv"
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
     script:
         "../scripts/sweep_gather.py"
 
@@ -47,6 +51,10 @@ rule sweep_cut:
         "benchmarks/sweep_cut.tsv"
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
     params:
         case=config["case"],
         sweep=config["sweep"],
@@ -68,8 +76,8 @@ rule numerical_map_chunk:
         "../envs/pipeline.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=30,
+        mem_mb=1000,
+        runtime=10,
     params:
         case=config["case"],
         sweep=config["sweep"],
@@ -89,6 +97,10 @@ rule numerical_map_gather:
         "logs/numerical_map_gather.log",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
     script:
         "../scripts/sweep_gather.py"
 

@@ -13,7 +13,7 @@ rule validate_integrators:
         "../envs/pipeline.yaml"
     threads: 1
     resources:
-        mem_mb=1000,
+        mem_mb=500,
         runtime=20,
     params:
         cases=list(VALIDATION_CASES.values()),
@@ -36,8 +36,10 @@ rule comparison:
         window="figure|long",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=500,
+        runtime=10,
     params:
         case=lambda w: VALIDATION_CASES[w.case],
         tau_end=lambda w: config["paper_case"][f"{w.window}_tau_end"],
@@ -63,6 +65,10 @@ rule fit_metrics:
         "benchmarks/fit_metrics.tsv"
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
     params:
         case=config["case"],
         code=PKG_DIGEST,
@@ -82,8 +88,10 @@ rule epsilon_study:
         "benchmarks/epsilon_study.tsv"
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=500,
+        runtime=10,
     params:
         case=config["case"],
         study=config["epsilon_study"],
