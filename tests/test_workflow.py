@@ -9,58 +9,19 @@ from __future__ import annotations
 import contextlib
 import importlib.util
 import json
-import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 import yaml
-
-REPO = Path(__file__).resolve().parents[1]
-COPY = ("Snakefile", "workflow", "config", "src", "profiles")
-
-
-def _copy_workflow(dest: Path) -> Path:
-    for name in COPY:
-        src = REPO / name
-        if src.is_dir():
-            shutil.copytree(src, dest / name, ignore=shutil.ignore_patterns("__pycache__"))
-        else:
-            shutil.copy2(src, dest / name)
-    return dest
-
-
-def smk(wd: Path, *args, configfile: str | None = "config/test.yaml", check=True):
-    cmd = [
-        sys.executable,
-        "-m",
-        "snakemake",
-        "--cores",
-        "2",
-        "--directory",
-        str(wd),
-        "--snakefile",
-        str(wd / "Snakefile"),
-        "--scheduler",
-        "greedy",
-        *args,
-    ]
-    if configfile:
-        cmd += ["--configfile", str(wd / configfile)]
-    res = subprocess.run(cmd, capture_output=True, text=True, cwd=wd)
-    if check:
-        assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-5000:]
-    return res
+from workflow_run import copy_workflow as _copy_workflow
+from workflow_run import smk
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
-    wd = _copy_workflow(tmp_path_factory.mktemp("wf"))
-    smk(wd)
-    return wd
+def run(workflow_run):
+    return workflow_run
 
 
 def test_full_dag_resolves_with_default_config(tmp_path):

@@ -1,0 +1,154 @@
+"""The test config through a real SLURM scheduler (snakemake --executor slurm, profiles/slurm).
+
+Needs a running cluster (ci/slurm-up.sh starts a single-node one; .ci/run does so and sets
+DUALSPIN_SLURM_REQUIRED, which turns a missing cluster from a skip into a failure). Every
+rule instance must run as its own SLURM job, and every result must equal the local run's.
+The sweeps run in 2 chunks here instead of 8: the gathered tables must not depend on it.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import time
+from collections import Counter
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from workflow_run import COPY, REPO, copy_workflow, smk
+
+RESULTS = ("results", "paper_figures")
+CHUNK_DIRS = ("results/sweep/chunks", "results/sweep/numerical_chunks")
+LOCAL_RULES = {"all"}
+TIMEOUT_S = 1500
+SUBMITTED = re.compile(r"Job \d+ has been submitted with SLURM jobid (\d+) \(log: (\S+)\)")
+
+
+def cluster_unavailable() -> str | None:
+    """Why no SLURM cluster can run the test here, or None if one can."""
+    if importlib.util.find_spec("snakemake_executor_plugin_slurm") is None:
+        return "snakemake-executor-plugin-slurm is not installed (pip install -e '.[test]')"
+    if shutil.which("sinfo") is None:
+        return "SLURM is not installed (no sinfo); as root, ci/slurm-up.sh installs and starts it"
+    res = subprocess.run(["sinfo", "-h", "-o", "%T"], capture_output=True, text=True)
+    if res.returncode != 0:
+        return f"no SLURM controller answers: {res.stderr.strip()[:200]}"
+    if not {"idle", "mixed", "allocated"} & set(res.stdout.split()):
+        return f"no SLURM node is up (sinfo states: {res.stdout.split()})"
+    return None
+
+
+def jobcomp_states() -> dict[str, str] | None:
+    """SLURM job id -> final state from the job completion file (None if not kept as a file)."""
+    res = subprocess.run(["scontrol", "show", "config"], capture_output=True, text=True)
+    conf = dict(re.findall(r"^(\w+)\s*=\s*(.*?)\s*$", res.stdout, re.M))
+    if conf.get("JobCompType") != "jobcomp/filetxt" or not Path(conf["JobCompLoc"]).is_file():
+        return None
+    text = Path(conf["JobCompLoc"]).read_text()
+    return dict(re.findall(r"JobId=(\d+) .*?JobState=(\S+)", text))
+
+
+def job_stats(log: str) -> Counter:
+    """Rule -> number of jobs, from the job stats table Snakemake prints before running."""
+    table = log[log.index("Job stats:") :].split("\n\n")[0]
+    rows = (line.split() for line in table.splitlines()[3:])
+    return Counter({r[0]: int(r[1]) for r in rows if len(r) == 2 and r[0] != "total"})
+
+
+@pytest.fixture(scope="module")
+def slurm_run(tmp_path_factory):
+    reason = cluster_unavailable()
+    if reason:
+        if os.environ.get("DUALSPIN_SLURM_REQUIRED"):
+            pytest.fail(f"SLURM was brought up for this run but is unusable: {reason}")
+        pytest.skip(reason)
+    wd = copy_workflow(tmp_path_factory.mktemp("slurm"))
+    args = ["--executor", "slurm", "--workflow-profile", str(wd / "profiles/slurm")]
+    args += ["--jobs", "4", "--set-scatter", "sweep=2", "numerical=2"]
+    args += ["--slurm-init-seconds-before-status-checks", "2"]
+    args += ["--seconds-between-status-checks", "1", "--slurm-keep-successful-logs"]
+    start = time.monotonic()
+    try:
+        res = smk(wd, *args, check=False, timeout=TIMEOUT_S)
+    except subprocess.TimeoutExpired as exc:
+        log = (exc.stderr or b"").decode()
+        ids = [m.group(1) for m in SUBMITTED.finditer(log)]
+        subprocess.run(["scancel", *ids], check=False)
+        pytest.fail(f"SLURM run did not finish in {TIMEOUT_S} s: {log[-3000:]}")
+    log = res.stdout + res.stderr
+    assert res.returncode == 0, log[-5000:]
+    print(f"SLURM run of config/test.yaml: {time.monotonic() - start:.0f} s wall")
+    return wd, log
+
+
+def test_every_job_ran_as_its_own_slurm_job(slurm_run):
+    wd, log = slurm_run
+    submitted = SUBMITTED.findall(log)
+    ids = [jobid for jobid, _ in submitted]
+    assert len(ids) == len(set(ids)), "two jobs shared a SLURM job id"
+    rules = Counter(
+        Path(p).relative_to(wd / ".snakemake/slurm_logs").parts[0] for _, p in submitted
+    )
+    expected = job_stats(log)
+    assert rules == Counter({f"rule_{r}": n for r, n in expected.items() if r not in LOCAL_RULES})
+    assert expected["sweep_chunk"] == 2 and expected["numerical_map_chunk"] == 2
+    for _, path in submitted:
+        assert "1 of 1 steps (100%) done" in Path(path).read_text(), path
+    states = jobcomp_states()
+    if states is not None:  # the cluster of ci/slurm-up.sh keeps a completion file
+        assert {states.get(jobid) for jobid in ids} == {"COMPLETED"}
+
+
+def _same_json(a, b) -> bool:
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same_json(a[k], b[k]) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(map(_same_json, a, b))
+    if isinstance(a, float) and isinstance(b, float):
+        return math.isclose(a, b, rel_tol=1e-12, abs_tol=0.0) or (math.isnan(a) and math.isnan(b))
+    return a == b
+
+
+def _outputs(wd: Path) -> set[str]:
+    files = {p for d in RESULTS for p in (wd / d).rglob("*") if p.is_file()}
+    rel = {p.relative_to(wd).as_posix() for p in files}
+    return {r for r in rel if not r.startswith(CHUNK_DIRS)}
+
+
+def test_outputs_equal_the_local_run(slurm_run, workflow_run):
+    wd, _ = slurm_run
+    names = _outputs(workflow_run)
+    assert _outputs(wd) == names
+    for name in sorted(names):
+        a, b = workflow_run / name, wd / name
+        if name.endswith(".parquet") or name.endswith(".csv"):
+            read = pd.read_parquet if name.endswith(".parquet") else pd.read_csv
+            pd.testing.assert_frame_equal(read(a), read(b), check_exact=False, rtol=1e-12)
+        elif name.endswith(".json"):
+            assert _same_json(json.loads(a.read_text()), json.loads(b.read_text())), name
+        else:
+            assert a.read_bytes() == b.read_bytes(), name
+
+
+def test_jobs_write_only_declared_files(slurm_run):
+    """Outside Snakemake's state, every file the jobs left is a declared output, log, benchmark."""
+    wd, _ = slurm_run
+    plan = smk(wd, "-n", "--forceall", "--set-scatter", "sweep=2", "numerical=2").stdout
+    declared = set()
+    for files in re.findall(r"^\s+(?:output|log|benchmark): (.+)$", plan, re.M):
+        declared |= {f.strip() for f in files.split(",")}
+    source = {p.relative_to(REPO).as_posix() for name in COPY for p in (REPO / name).rglob("*")}
+    source.add("Snakefile")
+    left = {p.relative_to(wd).as_posix() for p in wd.rglob("*") if p.is_file()}
+    extra = {
+        f
+        for f in left - source - declared
+        if not f.startswith(".snakemake/") and "__pycache__/" not in f
+    }
+    assert extra == set()
