@@ -1,7 +1,8 @@
-"""The stage group targets resolve to their stage's jobs only (dry runs of the full config)."""
+"""Stage group targets resolve to their stage's jobs (dry runs); every rule declares resources."""
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -30,3 +31,25 @@ def planned_rules(target: str) -> set[str]:
 def test_stage_target_plans_its_stage(target, inside, outside):
     rules = planned_rules(target)
     assert target in rules and inside <= rules and not outside & rules
+
+
+DECLARED = (r"^    threads: \d+$", r"^        mem_mb=\d+,$", r"^        runtime=\d+,$")
+
+
+def undeclared_resources(smk_text: str) -> list[str]:
+    """Rules that run a command but do not declare threads, mem_mb and runtime."""
+    missing = []
+    for block in re.split(r"(?m)^(?=rule )", smk_text)[1:]:
+        name = block.split(":", 1)[0].removeprefix("rule ")
+        runs = re.search(r"(?m)^    (script|shell|run|notebook|wrapper):", block)
+        declared = all(re.search(p, block, re.M) for p in DECLARED)
+        if runs and not declared:
+            missing.append(name)
+    return missing
+
+
+def test_every_rule_declares_threads_memory_and_runtime():
+    text = "".join(p.read_text() for p in sorted((REPO / "workflow/rules").glob("*.smk")))
+    assert undeclared_resources(text) == []
+    without = text.replace("        runtime=5,\n", "", 1)
+    assert len(undeclared_resources(without)) == 1
