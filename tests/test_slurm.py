@@ -21,12 +21,14 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from rerun.chunk import RrdReader
 from workflow_run import COPY, REPO, copy_workflow, smk
 
 RESULTS = ("results", "paper_figures")
 CHUNK_DIRS = ("results/sweep/chunks", "results/sweep/numerical_chunks")
 LOCAL_RULES = {"all"}
 TIMEOUT_S = 1500
+TIMING = {"seconds", "wall_s", "basilisk_wall_s"}  # run times: differ from run to run
 SUBMITTED = re.compile(r"Job \d+ has been submitted with SLURM jobid (\d+) \(log: (\S+)\)")
 
 
@@ -106,13 +108,63 @@ def test_every_job_ran_as_its_own_slurm_job(slurm_run):
 
 
 def _same_json(a, b) -> bool:
+    """Equal JSON values (floats to 1e-12), timing fields left out."""
     if isinstance(a, dict) and isinstance(b, dict):
-        return a.keys() == b.keys() and all(_same_json(a[k], b[k]) for k in a)
+        keys = a.keys() - TIMING
+        return keys == b.keys() - TIMING and all(_same_json(a[k], b[k]) for k in keys)
     if isinstance(a, list) and isinstance(b, list):
         return len(a) == len(b) and all(map(_same_json, a, b))
     if isinstance(a, float) and isinstance(b, float):
         return math.isclose(a, b, rel_tol=1e-12, abs_tol=0.0) or (math.isnan(a) and math.isnan(b))
     return a == b
+
+
+def _mask_timing_cells(text: str) -> str:
+    """Markdown and HTML tables with the cells of timing columns blanked."""
+
+    def html_table(table):
+        heads = re.findall(r"<th[^>]*>(.*?)</th>", table.group(0), re.S)
+        cols = {i for i, h in enumerate(heads) if re.sub(r"<[^>]+>", "", h).strip() in TIMING}
+
+        def row(tr):
+            index = iter(range(10**6))
+            return re.sub(
+                r"<td[^>]*>.*?</td>",
+                lambda td: "<td></td>" if next(index) in cols else td.group(0),
+                tr.group(0),
+                flags=re.S,
+            )
+
+        return re.sub(r"<tr>.*?</tr>", row, table.group(0), flags=re.S)
+
+    text = re.sub(r"<table>.*?</table>", html_table, text, flags=re.S)
+    out, cols = [], None
+    for line in text.splitlines():
+        if not line.startswith("|"):
+            cols = None
+            out.append(line)
+            continue
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if cols is None:
+            cols = {i for i, c in enumerate(cells) if c in TIMING}
+        elif not set("".join(cells)) <= set("-:"):
+            cells = ["" if i in cols else c for i, c in enumerate(cells)]
+        out.append("| " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def _same_recording(a: Path, b: Path) -> bool:
+    """Equal content per entity (row ids and chunking, which depend on timing, left out)."""
+
+    def content(path):
+        rows: dict[str, list[str]] = {}
+        for chunk in RrdReader(path).stream().to_chunks():
+            batch = chunk.to_record_batch()
+            batch = batch.select([c for c in batch.schema.names if not c.startswith("rerun.")])
+            rows.setdefault(str(chunk.entity_path), []).extend(map(repr, batch.to_pylist()))
+        return {entity: sorted(r) for entity, r in rows.items()}
+
+    return content(a) == content(b)
 
 
 def _outputs(wd: Path) -> set[str]:
@@ -127,13 +179,34 @@ def test_outputs_equal_the_local_run(slurm_run, workflow_run):
     assert _outputs(wd) == names
     for name in sorted(names):
         a, b = workflow_run / name, wd / name
-        if name.endswith(".parquet") or name.endswith(".csv"):
+        if name.endswith((".parquet", ".csv")):
             read = pd.read_parquet if name.endswith(".parquet") else pd.read_csv
-            pd.testing.assert_frame_equal(read(a), read(b), check_exact=False, rtol=1e-12)
+            ta, tb = (read(p).drop(columns=TIMING, errors="ignore") for p in (a, b))
+            pd.testing.assert_frame_equal(ta, tb, check_exact=False, rtol=1e-12)
         elif name.endswith(".json"):
             assert _same_json(json.loads(a.read_text()), json.loads(b.read_text())), name
+        elif name.endswith(".rrd"):
+            assert _same_recording(a, b), name
+        elif name.endswith((".md", ".html")):
+            assert _mask_timing_cells(a.read_text()) == _mask_timing_cells(b.read_text()), name
         else:
             assert a.read_bytes() == b.read_bytes(), name
+
+
+def test_comparison_helpers_see_differences():
+    assert _same_json({"x": [1.0, 2.0], "wall_s": 1.0}, {"x": [1.0, 2.0], "wall_s": 9.0})
+    assert not _same_json({"x": [1.0, 2.0]}, {"x": [1.0, 2.0 + 1e-9]})
+    assert not _same_json({"x": 1}, {"x": 1, "y": 2})
+    md = "| case | rtol | seconds |\n|---|---|---|\n| a | 1e-06 | {} |\n\ntext {}"
+    assert _mask_timing_cells(md.format(0.2, 1)) == _mask_timing_cells(md.format(0.9, 1))
+    assert _mask_timing_cells(md.format(0.2, 1)) != _mask_timing_cells(md.format(0.2, 2))
+    assert _mask_timing_cells(md.replace("1e-06", "{}").format(1, 0.2, 1)) != _mask_timing_cells(
+        md.replace("1e-06", "{}").format(2, 0.2, 1)
+    )
+    html = "<table>\n<tr>\n<th>rtol</th>\n<th>seconds</th>\n</tr>\n<tr>\n<td>{}</td>\n"
+    html += "<td>{}</td>\n</tr>\n</table>"
+    assert _mask_timing_cells(html.format(1, 0.2)) == _mask_timing_cells(html.format(1, 0.7))
+    assert _mask_timing_cells(html.format(1, 0.2)) != _mask_timing_cells(html.format(2, 0.2))
 
 
 def test_jobs_write_only_declared_files(slurm_run):
