@@ -79,7 +79,8 @@ def slurm_run(tmp_path_factory):
     try:
         res = smk(wd, *args, check=False, timeout=TIMEOUT_S)
     except subprocess.TimeoutExpired as exc:
-        log = (exc.stderr or b"").decode()
+        log = exc.stderr or b""
+        log = log.decode() if isinstance(log, bytes) else log
         ids = [m.group(1) for m in SUBMITTED.finditer(log)]
         subprocess.run(["scancel", *ids], check=False)
         pytest.fail(f"SLURM run did not finish in {TIMEOUT_S} s: {log[-3000:]}")
