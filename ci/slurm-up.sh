@@ -27,7 +27,8 @@ if [ -f "$CONF" ] && ! grep -qF "$MARK" "$CONF"; then
     die "$CONF exists and was not written by this script; not overwriting it"
 fi
 
-if [ -f "$CONF" ] && grep -qF "$MARK $D" "$CONF" && sinfo -h -o '%T' 2>/dev/null | grep -qx idle; then
+if [ -f "$CONF" ] && sinfo -h >/dev/null 2>&1; then
+    grep -qF "$MARK $D" "$CONF" || die "a cluster is up with other state ($(head -1 "$CONF")); stop it first"
     echo "slurm-up: already up (state in $D)"
     exit 0
 fi
