@@ -4,8 +4,10 @@
     python3 bootstrap.py test [pytest args...]           # the test suite
     python3 bootstrap.py lint                            # ruff, snakefmt, snakemake --lint
 
-Creates ``.venv`` next to this file, installs ``requirements.lock`` (exact pins) and the
-package in editable mode; re-installs only when the lock or pyproject.toml change.
+Creates ``.venv`` next to this file, installs the hashed locks ``requirements.lock``
+(runtime) and ``requirements/dev.txt`` (tests, linters, the build backend) with
+``--require-hashes``, then the package with all its extras in editable mode (``--no-deps``,
+built by the locked hatchling); re-installs only when a lock or pyproject.toml change.
 """
 
 import hashlib
@@ -18,6 +20,7 @@ ROOT = Path(__file__).resolve().parent
 VENV = ROOT / ".venv"
 BIN = VENV / "bin"
 MARKER = VENV / ".installed"
+LOCKS = ("requirements.lock", "requirements/dev.txt")
 
 
 def _run(cmd, **kw):
@@ -30,12 +33,15 @@ def setup() -> None:
         if _run([sys.executable, "-m", "venv", VENV]):
             sys.exit("bootstrap: could not create the virtual environment")
     digest = hashlib.sha256(
-        (ROOT / "requirements.lock").read_bytes() + (ROOT / "pyproject.toml").read_bytes()
+        b"".join((ROOT / f).read_bytes() for f in (*LOCKS, "pyproject.toml"))
     ).hexdigest()
     if MARKER.exists() and MARKER.read_text() == digest:
         return
     pip = [BIN / "python", "-m", "pip", "install", "--disable-pip-version-check", "-q"]
-    if _run([*pip, "-r", "requirements.lock"]) or _run([*pip, "--no-deps", "-e", "."]):
+    locks = [arg for lock in LOCKS for arg in ("-r", lock)]
+    if _run([*pip, "--require-hashes", *locks]) or _run(
+        [*pip, "--no-deps", "--no-build-isolation", "-e", ".[all]"]
+    ):
         sys.exit("bootstrap: installing the pinned environment failed")
     MARKER.write_text(digest)
 

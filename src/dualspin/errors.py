@@ -32,5 +32,15 @@ class SingularParameterError(DualspinError, ValueError):
     """The KBM solution is singular (a resonance or a zero denominator) at this case."""
 
 
+class MissingExtraError(DualspinError, ImportError):
+    """An optional dependency is not installed; the message names the extra that brings it."""
+
+
+def missing_extra(exc: ModuleNotFoundError, extra: str) -> MissingExtraError:
+    """The one-line error for ``raise missing_extra(exc, "plots") from None``."""
+    return MissingExtraError(f"{exc.name} is not installed; it comes with the {extra!r} extra: "
+                             f"pip install 'dualspin[{extra}]'")
+
+
 class ValidationFailed(DualspinError):
     """A numerical check (convergence, invariant drift, agreement) failed its bound."""

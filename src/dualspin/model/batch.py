@@ -1,14 +1,15 @@
 """Many full-equation trajectories at once: a compiled DOP853 over a batch of cases.
 
 The integrator is scipy's ``DOP853`` (Dormand-Prince 8(5,3), Hairer-Norsett-Wanner II.4)
-re-implemented step for step in Numba: the same tableau (imported from scipy), the same
-initial-step rule, the same error norm (the 5th/3rd-order blend of ``DOP853._estimate_error_norm``),
-the same step controller (safety 0.9, factors in [0.2, 10], exponent -1/8, no growth right
-after a rejection) and the same 7th-order dense output for the requested times. So "same
-accuracy as ``solve_ivp(..., method="DOP853")``" is literal: both take the same steps, up to
-round-off in the order of summation. The right-hand side is :func:`dualspin.model.eom.rhs_core`
-compiled as is (Eqs 7-11 as derived). Trajectories run in parallel over the batch
-(``numba.prange``); compiled code is cached on disk (``cache=True``).
+re-implemented step for step in Numba: the same tableau (copied from scipy into
+:mod:`.dop853_tableau`), the same initial-step rule, the same error norm (the 5th/3rd-order
+blend of ``DOP853._estimate_error_norm``), the same step controller (safety 0.9, factors in
+[0.2, 10], exponent -1/8, no growth right after a rejection) and the same 7th-order dense
+output for the requested times. So "same accuracy as ``solve_ivp(..., method="DOP853")``" is
+literal: both take the same steps, up to round-off in the order of summation. The right-hand
+side is :func:`dualspin.model.eom.rhs_core` compiled as is (Eqs 7-11 as derived). Trajectories
+run in parallel over the batch (``numba.prange``); compiled code is cached on disk
+(``cache=True``).
 
 A trajectory that fails is flagged in ``BatchResult.status`` (see ``STATUS``) and its samples
 from the failure on are NaN; nothing fails silently. Failures follow scipy's control flow (a
@@ -26,13 +27,17 @@ import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
-import numba
 import numpy as np
-from numba.extending import register_jitable
-from scipy.integrate._ivp import dop853_coefficients as _dop
 
-from dualspin.errors import DualspinError, ParameterError, is_integer, is_number
+from dualspin.errors import DualspinError, ParameterError, is_integer, is_number, missing_extra
+from dualspin.model import dop853_tableau as _dop
 from dualspin.model import eom
+
+try:
+    import numba
+    from numba.extending import register_jitable
+except ModuleNotFoundError as exc:
+    raise missing_extra(exc, "fast") from None
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import omega_z_prime
 

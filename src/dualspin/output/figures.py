@@ -27,20 +27,24 @@ import functools
 import importlib.resources
 from pathlib import Path
 
-import matplotlib.style
 import numpy as np
 import pandas as pd
-from matplotlib import patheffects
-from matplotlib.colors import LightSource, LogNorm, Normalize
-from matplotlib.figure import Figure
-from matplotlib.lines import Line2D
-from matplotlib.patches import Patch
-from matplotlib.ticker import LogFormatterSciNotation, LogLocator, MaxNLocator, NullLocator
 
 from dualspin.analysis import curves
-from dualspin.errors import ParameterError
+from dualspin.errors import ParameterError, missing_extra
 from dualspin.io import atomic_path
 from dualspin.output.solutions import SOLUTIONS
+
+try:
+    import matplotlib.style
+    from matplotlib import patheffects
+    from matplotlib.colors import LightSource, LogNorm, Normalize
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    from matplotlib.ticker import LogFormatterSciNotation, LogLocator, MaxNLocator, NullLocator
+except ModuleNotFoundError as exc:
+    raise missing_extra(exc, "plots") from None
 
 STYLE = importlib.resources.files("dualspin.output") / "styles" / "paper.mplstyle"
 METADATA = {

@@ -47,20 +47,24 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.compute as pc
-import rerun as rr
-import rerun.blueprint as rrb
-from rerun.chunk import RrdReader
 from scipy.integrate import cumulative_trapezoid
 
 import dualspin
 from dualspin.analysis import pointing
-from dualspin.errors import DualspinError, ParameterError
+from dualspin.errors import DualspinError, ParameterError, missing_extra
 from dualspin.io import atomic_path
 from dualspin.model import eom
 from dualspin.model.integrate import BARRED_COLUMNS, COLUMNS, QUAT_COLUMNS, STATE_COLUMNS
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import barred, barred_initial
 from dualspin.output.solutions import SOLUTIONS
+
+try:
+    import rerun as rr
+    import rerun.blueprint as rrb
+    from rerun.chunk import RrdReader
+except ModuleNotFoundError as exc:
+    raise missing_extra(exc, "rerun") from None
 
 OPEN_INSTRUCTIONS = """\
 The `.rrd` recordings are written with rerun-sdk 0.41.0 and open in the Rerun Viewer 0.41

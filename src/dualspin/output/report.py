@@ -17,14 +17,19 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-import jinja2
 import numpy as np
 import pandas as pd
 
 from dualspin.audit.status import Status
+from dualspin.errors import missing_extra
 from dualspin.io import read_table
 from dualspin.output import claims as C
 from dualspin.output.verdict import Outcome, Verdict
+
+try:
+    import jinja2
+except ModuleNotFoundError as exc:
+    raise missing_extra(exc, "report") from None
 
 TEMPLATES = jinja2.PackageLoader("dualspin.output", "templates")
 IMAGES = re.compile(r'src="([^"]+\.png)"')
@@ -253,7 +258,10 @@ def render_html(results: Mapping, paths: Mapping, base: Path) -> str:
 
     An image the report refers to that does not exist is an error, not a silent gap.
     """
-    import markdown
+    try:
+        import markdown
+    except ModuleNotFoundError as exc:
+        raise missing_extra(exc, "report") from None
 
     text, maths = _render(results, paths, html=True)
     body = maths.restore(markdown.markdown(text, extensions=["tables", "toc"]))
