@@ -70,8 +70,9 @@ def test_core_install_simulates_without_heavy_packages():
 
 
 def test_the_blocker_blocks():
-    out = _without_heavy("try:\n    import dualspin\nexcept ImportError:\n    out['blocked'] = 1\n",
-                         blocked=("pandas",))
+    out = _without_heavy("from dualspin import load_case, simulate\ntry:\n"
+                         "    simulate(load_case('config/cases/paper_eq63.yaml'), 1.0, 0.5)\n"
+                         "except ImportError:\n    out['blocked'] = 1\n", blocked=("pandas",))
     assert out == {"blocked": 1, "loaded": []}
 
 
@@ -79,6 +80,7 @@ def test_the_blocker_blocks():
     ("dualspin.model.batch", "fast"),
     ("dualspin.audit.paper", "audit"),
     ("dualspin.output.figures", "plots"),
+    ("dualspin.output.figures_peer", "plots"),
     ("dualspin.output.recording", "rerun"),
 ])
 def test_optional_part_names_its_extra(module, extra):

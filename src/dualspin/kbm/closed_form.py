@@ -50,7 +50,7 @@ from functools import reduce
 
 import numpy as np
 
-from dualspin.errors import ParameterError, SingularParameterError
+from dualspin.errors import ParameterError, SingularParameterError, is_number
 from dualspin.kbm import generated as G
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import Barred, BarredInitial, barred, barred_initial
@@ -108,9 +108,7 @@ def _inputs(bar, init, variant, max_first_order):
     """Checked parameter and initial arrays and their broadcast shape."""
     if variant not in VARIANTS:
         raise ParameterError("variant", f"must be one of {VARIANTS}, got {variant!r}")
-    if max_first_order is not None and not (
-            isinstance(max_first_order, int | float) and not isinstance(max_first_order, bool)
-            and max_first_order > 0):
+    if max_first_order is not None and not (is_number(max_first_order) and max_first_order > 0):
         raise ParameterError("max_first_order", f"must be a number > 0 or None, got "
                                                 f"{max_first_order!r}")
     p, s = _arrays(bar, PARAMETER_KEYS, "bar"), _arrays(init, INITIAL_KEYS, "init")

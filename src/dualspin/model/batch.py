@@ -32,14 +32,14 @@ import numpy as np
 from dualspin.errors import DualspinError, ParameterError, is_integer, is_number, missing_extra
 from dualspin.model import dop853_tableau as _dop
 from dualspin.model import eom
+from dualspin.model.parameters import Case
+from dualspin.model.scaling import omega_z_prime
 
 try:
     import numba
     from numba.extending import register_jitable
 except ModuleNotFoundError as exc:
     raise missing_extra(exc, "fast") from None
-from dualspin.model.parameters import Case
-from dualspin.model.scaling import omega_z_prime
 
 N_PARAMS = 9  # A, C, I_r, K_y, Ix, Iy, Iz, T~, c_y (the order of eom.Params)
 _TORQUE = 7  # column of T~

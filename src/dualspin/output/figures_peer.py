@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from matplotlib.figure import Figure
 
-from dualspin.output.figures import DOUBLE_COLUMN, _save, _styled
+from dualspin.output.figures import DOUBLE_COLUMN, Figure, _save, _styled
 
 RATE_STYLES = {  # difference column -> (label, Okabe-Ito colour)
     "d_omega_x": (r"$\omega_x$", "#0072B2"),
