@@ -8,7 +8,7 @@ The rigid counterpart (tip locked, alpha = 0) of the paper's craft is an axisymm
 gyrostat, J = diag(A, A, C): an axial rotor torque leaves H_z (platform axes) unchanged, so
 its nutation angle is constant and its nutation energy is, in closed form,
 
-    E_n,rigid(h_a) = (H - H_z) [(H + H_z) / (2A) - (H + H_z - 2 h_a) / (2C)].
+    E_n,rigid(h_a) = (H - H_z) [(H + H_z) / (2 A) - (H + H_z - 2 h_a) / (2 C)].
 """
 
 from __future__ import annotations

@@ -66,7 +66,7 @@ class SteadySpin(NamedTuple):
 
 
 def least_energy(p: eom.Params, H, h_a):
-    """E_0(H, h_a) = (H - h_a)^2 / (2C) + h_a^2 / (2 I_r) [J], the steady spin's energy."""
+    """E_0(H, h_a) = (H - h_a)^2 / (2 C) + h_a^2 / (2 I_r) [J], the steady spin's energy."""
     H, h_a = np.asarray(H, dtype=float), np.asarray(h_a, dtype=float)
     return (H - h_a) ** 2 / (2.0 * p.C) + h_a**2 / (2.0 * p.I_r)
 
