@@ -23,6 +23,8 @@ rule report:
             "results/figures/fig_{name}.png", name=("validity", "epsilon", "pointing")
         ),
         rrds=expand("results/rerun/{case}.rrd", case=VALIDATION_CASES),
+        peer=expand("results/peer/{case}.json", case=PEER_CASES) if PEER_ON else [],
+        peer_figure=["results/figures/fig_peer.png"] if PEER_ON else [],
     output:
         md="results/report.md",
         html="results/report.html",

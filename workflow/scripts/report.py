@@ -13,6 +13,7 @@ from dualspin.output.report import build_report
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 paths = dict(snakemake.input.items())
 paths["rrds"] = list(snakemake.input.rrds)
+paths["peer"] = list(snakemake.input.peer)
 paths["rrd_root"] = str(Path(snakemake.output.md).parent)
 md, html = build_report(paths, snakemake.params.config, Path(snakemake.output.md).parent)
 write_text(md, snakemake.output.md)

@@ -17,7 +17,7 @@ from decimal import Decimal
 
 import numpy as np
 
-from dualspin.analysis import curves
+from dualspin.analysis import curves, peer
 from dualspin.analysis.validation import VISUAL_FRACTION
 from dualspin.audit.status import Status
 from dualspin.output.verdict import Outcome, Verdict, worst
@@ -38,6 +38,7 @@ RESULTS = {  # name -> (rule, file): every result a claim or the report reads
     "numerical_map": ("numerical_map_gather", "results/sweep/numerical_map.parquet"),
     "fig_pointing": ("fig_pointing", "results/figures/fig_pointing.json"),
     "fig_validity": ("fig_validity", "results/figures/fig_validity.json"),
+    "peer": ("peer_case", "results/peer/<case>.json"),
 }
 
 STATUS_VERDICT = {
@@ -59,6 +60,7 @@ class Claim:
     tolerance: str  # how the tolerance of the check follows from the method
     template: str  # Jinja2 sentence over the outcome's values
     check: Callable[[Mapping], Outcome]
+    case: str | None = None  # fills <case> in the RESULTS file names it reads
 
     @property
     def results_read(self) -> list[str]:
@@ -460,6 +462,50 @@ POINTING_CLAIM = Claim(
     ),
     check=_pointing_check,
 )
+
+
+# -- Beyond the paper: the same craft in Basilisk ------------------------------------------
+def _peer_check(case: str) -> Callable[[Mapping], Outcome]:
+    def check(results: Mapping) -> Outcome:
+        s = results["peer"][case]
+        values = {k: s.get(k) for k in ("max_rate_diff", "peer_error", "own_error", "target",
+                                        "method", "setting")}
+        values["case"] = case
+        values["drift"] = s["drift"]
+        numbers = [values[k] for k in ("max_rate_diff", "peer_error", "own_error", "target")]
+        if not _finite(*numbers):
+            return Outcome(Verdict.INCONCLUSIVE, values)
+        return Outcome(Verdict(peer.verdict(*(float(x) for x in numbers))), values)
+
+    return check
+
+
+def peer_claim(case: str) -> Claim:
+    """dualspin's full equations against Basilisk for one case (computed by
+    :func:`dualspin.analysis.peer.verdict`)."""
+    return Claim(
+        key=f"peer_{case}",
+        statement=f"{case}: dualspin's full equations agree with the multibody engine "
+        "Basilisk (hub + spinning bodies) in the rates",
+        paper="(beyond the paper)",
+        reads=("peer: max_rate_diff, peer_error, own_error, target, drift",),
+        tolerance="agreement within peer.target when both codes are converged below it "
+        "(Basilisk: its last refinement change; dualspin: its change at rtol/100); a larger "
+        "difference counts only when resolved, above 3 x both codes' errors together",
+        template=(
+            "max |Δω| {{ max_rate_diff | num(2) }} rad/s (target {{ target | num }}); Basilisk "
+            "{{ method }} at {{ setting | num }}, last refinement change {{ peer_error | num(2) }}"
+            "; dualspin's own error {{ own_error | num(2) }}; drift of |H|: Basilisk "
+            "{{ drift.basilisk.H_norm | num(2) }}, dualspin {{ drift.dualspin.H_norm | num(2) }}"
+        ),
+        check=_peer_check(case),
+        case=case,
+    )
+
+
+def peer_claims(results: Mapping) -> list[Claim]:
+    """One claim per case compared with Basilisk (none when the peer check did not run)."""
+    return [peer_claim(c) for c in results.get("peer", {})]
 
 
 def claims_for(results: Mapping) -> list[Claim]:

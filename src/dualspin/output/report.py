@@ -51,6 +51,9 @@ def load_results(paths: Mapping, config: dict) -> dict:
     for name in C.RESULTS:
         if name not in paths:
             continue
+        if name == "peer":  # one summary per case compared with Basilisk
+            out[name] = {Path(p).stem: json.loads(Path(p).read_text()) for p in paths[name]}
+            continue
         path = Path(paths[name])
         out[name] = json.loads(path.read_text()) if path.suffix == ".json" else read_table(path)
     return out
@@ -145,7 +148,10 @@ def evaluate(claims: list[C.Claim], results: Mapping, env: jinja2.Environment,
         sources = []
         for name in claim.results_read:
             rule, file = C.RESULTS[name]
-            given = Path((paths or {}).get(name, file))
+            if claim.case is not None:
+                file = file.replace("<case>", claim.case)
+            given = (paths or {}).get(name, file)
+            given = Path(file if isinstance(given, list | tuple) else given)
             sources.append((rule, str(given) if not given.is_absolute() else file))
         rows.append(Row(claim, outcome, " ".join(sentence.split()), sources))
     return rows
@@ -237,7 +243,10 @@ def _render(results: Mapping, paths: Mapping, html: bool) -> tuple[str, _Math]:
     env.filters["math"] = maths
     env.filters["effect"] = lambda c: _effect(c, maths)
     rows = evaluate(C.claims_for(results), results, env, paths)
-    text = env.get_template("report.md.j2").render(**context(results, rows, paths))
+    peer_rows = evaluate(C.peer_claims(results), results, env, paths)
+    text = env.get_template("report.md.j2").render(**context(results, rows, paths),
+                                                  peer_rows=peer_rows,
+                                                  peer_counts=counts(peer_rows))
     return text, maths
 
 
