@@ -17,7 +17,6 @@ ROOT = Path(__file__).resolve().parents[1]
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
 CORE = {"numpy", "scipy", "pandas", "pyarrow", "pyyaml", "tqdm"}
 HEAVY = ("snakemake", "sympy", "matplotlib", "numba", "rerun", "markdown")
-OUTSIDE_ALL = ("peer",)  # Basilisk, ~270 MB: installed on top when wanted
 LOCKS = (ROOT / "requirements.lock", ROOT / "requirements" / "dev.txt")
 
 # Run in a fresh interpreter in which the HEAVY packages cannot be imported, as in an install
@@ -125,7 +124,7 @@ def _extra(name: str, seen=()) -> set[str]:
 
 def test_all_extra_is_everything():
     extras = PYPROJECT["project"]["optional-dependencies"]
-    every = set().union(*(_extra(e) for e in extras if e not in ("all", *OUTSIDE_ALL)))
+    every = set().union(*(_extra(e) for e in extras if e != "all"))
     assert _extra("all") == every
     assert not every & CORE
 
@@ -151,7 +150,7 @@ def test_locks_pin_every_dependency_with_hashes():
         assert runtime[name] == dev[name], f"{name} pinned differently in the two locks"
     for lock in LOCKS:
         assert "uv pip compile" in lock.read_text().split("\n", 3)[1], "header names no command"
-    runtime_needs = CORE | _extra("workflow")
+    runtime_needs = CORE | _extra("workflow") | _extra("peer")
     assert runtime_needs <= runtime.keys(), runtime_needs - runtime.keys()
     assert _extra("all") - runtime_needs <= dev.keys()
     assert "hatchling" in dev  # the build backend, for the editable install without isolation
