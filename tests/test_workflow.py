@@ -202,3 +202,7 @@ def test_validation_rule_fails_on_a_broken_integration(tmp_path):
     assert res.returncode != 0
     assert "drifts by" in res.stdout + res.stderr
     assert not (wd / target).exists()
+    # the rule's log holds the full traceback of the failing script
+    log = (wd / "logs/validate_integrators.log").read_text()
+    assert "Traceback (most recent call last)" in log
+    assert "ValidationFailed: integrator validation failed" in log

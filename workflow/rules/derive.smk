@@ -7,7 +7,7 @@ rule tip_inertia:
     log:
         "logs/tip_inertia.log",
     benchmark:
-        "benchmarks/tip_inertia.tsv"
+        "logs/benchmarks/tip_inertia.tsv"
     conda:
         "../envs/pipeline.yaml"
     threads: 1
@@ -28,7 +28,7 @@ rule derive_eom:
     log:
         "logs/derive_eom.log",
     benchmark:
-        "benchmarks/derive_eom.tsv"
+        "logs/benchmarks/derive_eom.tsv"
     conda:
         "../envs/pipeline.yaml"
     threads: 1
@@ -49,7 +49,7 @@ rule derive_kbm:
     log:
         "logs/derive_kbm.log",
     benchmark:
-        "benchmarks/derive_kbm.tsv"
+        "logs/benchmarks/derive_kbm.tsv"
     conda:
         "../envs/pipeline.yaml"
     threads: 1
@@ -72,7 +72,7 @@ rule errata:
     log:
         "logs/errata.log",
     benchmark:
-        "benchmarks/errata.tsv"
+        "logs/benchmarks/errata.tsv"
     conda:
         "../envs/pipeline.yaml"
     threads: 1

@@ -7,7 +7,7 @@ rule nutation_map:
     log:
         "logs/nutation_map.log",
     benchmark:
-        "benchmarks/nutation_map.tsv"
+        "logs/benchmarks/nutation_map.tsv"
     conda:
         "../envs/pipeline.yaml"
     threads: 1

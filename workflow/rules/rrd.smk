@@ -9,7 +9,7 @@ rule record_case:
     log:
         "logs/record_case/{case}.log",
     benchmark:
-        "benchmarks/record_case/{case}.tsv"
+        "logs/benchmarks/record_case/{case}.tsv"
     conda:
         "../envs/pipeline.yaml"
     threads: 1

@@ -7,7 +7,7 @@ rule sweep_chunk:
     log:
         "logs/sweep_chunk/{scatteritem}.log",
     benchmark:
-        "benchmarks/sweep_chunk/{scatteritem}.tsv"
+        "logs/benchmarks/sweep_chunk/{scatteritem}.tsv"
     conda:
         "../envs/pipeline.yaml"
     threads: 1
@@ -30,7 +30,7 @@ rule sweep_gather:
     log:
         "logs/sweep_gather.log",
     benchmark:
-        "benchmarks/sweep_gather.tsv"
+        "logs/benchmarks/sweep_gather.tsv"
     conda:
         "../envs/pipeline.yaml"
     threads: 1
@@ -48,7 +48,7 @@ rule sweep_cut:
     log:
         "logs/sweep_cut.log",
     benchmark:
-        "benchmarks/sweep_cut.tsv"
+        "logs/benchmarks/sweep_cut.tsv"
     conda:
         "../envs/pipeline.yaml"
     threads: 1
@@ -71,7 +71,7 @@ rule numerical_map_chunk:
     log:
         "logs/numerical_map_chunk/{scatteritem}.log",
     benchmark:
-        "benchmarks/numerical_map_chunk/{scatteritem}.tsv"
+        "logs/benchmarks/numerical_map_chunk/{scatteritem}.tsv"
     conda:
         "../envs/pipeline.yaml"
     threads: 1

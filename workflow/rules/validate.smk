@@ -8,7 +8,7 @@ rule validate_integrators:
     log:
         "logs/validate_integrators.log",
     benchmark:
-        "benchmarks/validate_integrators.tsv"
+        "logs/benchmarks/validate_integrators.tsv"
     conda:
         "../envs/pipeline.yaml"
     threads: 1
@@ -31,7 +31,7 @@ rule comparison:
     log:
         "logs/comparison/{case}_{window}.log",
     benchmark:
-        "benchmarks/comparison/{case}_{window}.tsv"
+        "logs/benchmarks/comparison/{case}_{window}.tsv"
     wildcard_constraints:
         window="figure|long",
     conda:
@@ -62,7 +62,7 @@ rule fit_metrics:
     log:
         "logs/fit_metrics.log",
     benchmark:
-        "benchmarks/fit_metrics.tsv"
+        "logs/benchmarks/fit_metrics.tsv"
     conda:
         "../envs/pipeline.yaml"
     threads: 1
@@ -85,7 +85,7 @@ rule epsilon_study:
     log:
         "logs/epsilon_study.log",
     benchmark:
-        "benchmarks/epsilon_study.tsv"
+        "logs/benchmarks/epsilon_study.tsv"
     conda:
         "../envs/pipeline.yaml"
     threads: 1

@@ -1,19 +1,20 @@
 """One case on one tau window: numerical vs every KBM variant vs the unperturbed solution."""
 
-import logging
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
+
+from _common import script_log
 
 from dualspin.analysis.validation import comparison_table
 from dualspin.io import write_table
 from dualspin.model.integrate import Integrator
 from dualspin.model.parameters import load_case
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-p = snakemake.params
-table = comparison_table(
-    load_case(p.case), p.tau_end, p.dtau, Integrator(**p.integrator), tuple(p.boresight)
-)
-write_table(table, snakemake.output.table)
+with script_log(snakemake):
+    p = snakemake.params
+    table = comparison_table(
+        load_case(p.case), p.tau_end, p.dtau, Integrator(**p.integrator), tuple(p.boresight)
+    )
+    write_table(table, snakemake.output.table)

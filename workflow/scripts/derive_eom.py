@@ -6,11 +6,13 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
+from _common import script_log
+
 from dualspin.audit.errata import eom_audit
 from dualspin.io import write_json
 from dualspin.model.parameters import load_case
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-audit = eom_audit(load_case(snakemake.params.case), snakemake.params.t_end)
-logging.info("numeric tie: %s", audit["numeric_tie"])
-write_json(audit, snakemake.output.json)
+with script_log(snakemake):
+    audit = eom_audit(load_case(snakemake.params.case), snakemake.params.t_end)
+    logging.info("numeric tie: %s", audit["numeric_tie"])
+    write_json(audit, snakemake.output.json)

@@ -6,10 +6,12 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
+from _common import script_log
+
 from dualspin.audit.errata import kbm_audit
 from dualspin.io import write_json
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-audit = kbm_audit()
-logging.info("numeric tie: %s", audit["numeric_tie"])
-write_json(audit, snakemake.output.json)
+with script_log(snakemake):
+    audit = kbm_audit()
+    logging.info("numeric tie: %s", audit["numeric_tie"])
+    write_json(audit, snakemake.output.json)

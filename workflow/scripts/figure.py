@@ -7,34 +7,36 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
+from _common import script_log
+
 from dualspin.io import read_table, write_json
 from dualspin.output import figures
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-inp, out, fig = snakemake.input, snakemake.output, snakemake.params.figures
-model, variant = fig["shape_model"], fig["variant"]
-files = {"out_pdf": out.pdf, "out_png": out.png}
-rule = snakemake.rule
-if rule == "fig3":
-    info = figures.fig3(read_table(inp.table), model, variant, **files)
-elif rule == "fig4":
-    minima = json.loads(open(inp.minimum).read())
-    info = figures.fig4(read_table(inp.table), minima, model, variant, **files)
-elif rule == "fig5_8":
-    var = {"5": "wx_bar", "6": "wy_bar", "7": "wz_bar", "8": "alpha_bar"}[snakemake.wildcards.n]
-    info = figures.fig5_8(read_table(inp.table), var, **files)
-elif rule == "fig_validity":
-    map_model = snakemake.params.map_model
-    info = figures.fig_validity(
-        read_table(inp.numerical), read_table(inp.table), map_model, **files
-    )
-elif rule == "fig_epsilon":
-    info = figures.fig_epsilon(read_table(inp.table), read_table(inp.slopes), **files)
-elif rule == "fig_pointing":
-    info = figures.fig_pointing(
-        read_table(inp.table), read_table(inp.nutation), model, variant, **files
-    )
-else:
-    raise ValueError(f"no figure for rule {rule!r}")
-logging.info("%s: %s", rule, info)
-write_json(info, out.info)
+with script_log(snakemake):
+    inp, out, fig = snakemake.input, snakemake.output, snakemake.params.figures
+    model, variant = fig["shape_model"], fig["variant"]
+    files = {"out_pdf": out.pdf, "out_png": out.png}
+    rule = snakemake.rule
+    if rule == "fig3":
+        info = figures.fig3(read_table(inp.table), model, variant, **files)
+    elif rule == "fig4":
+        minima = json.loads(open(inp.minimum).read())
+        info = figures.fig4(read_table(inp.table), minima, model, variant, **files)
+    elif rule == "fig5_8":
+        var = {"5": "wx_bar", "6": "wy_bar", "7": "wz_bar", "8": "alpha_bar"}[snakemake.wildcards.n]
+        info = figures.fig5_8(read_table(inp.table), var, **files)
+    elif rule == "fig_validity":
+        map_model = snakemake.params.map_model
+        info = figures.fig_validity(
+            read_table(inp.numerical), read_table(inp.table), map_model, **files
+        )
+    elif rule == "fig_epsilon":
+        info = figures.fig_epsilon(read_table(inp.table), read_table(inp.slopes), **files)
+    elif rule == "fig_pointing":
+        info = figures.fig_pointing(
+            read_table(inp.table), read_table(inp.nutation), model, variant, **files
+        )
+    else:
+        raise ValueError(f"no figure for rule {rule!r}")
+    logging.info("%s: %s", rule, info)
+    write_json(info, out.info)

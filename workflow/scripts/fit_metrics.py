@@ -1,17 +1,19 @@
 """The paper's statements on Figs 5-8 as numbers: errors, Fig 7's overestimate, frequencies."""
 
-import logging
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
+from _common import script_log
+
 from dualspin.analysis.validation import fit_metrics, frequency_table
 from dualspin.io import read_table, write_table
 from dualspin.model.parameters import load_case
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-long = read_table(snakemake.input.long)
-write_table(fit_metrics(read_table(snakemake.input.figure)), snakemake.output.fit)
-write_table(fit_metrics(long), snakemake.output.fit_long)
-write_table(frequency_table(load_case(snakemake.params.case), long), snakemake.output.frequencies)
+with script_log(snakemake):
+    long = read_table(snakemake.input.long)
+    write_table(fit_metrics(read_table(snakemake.input.figure)), snakemake.output.fit)
+    write_table(fit_metrics(long), snakemake.output.fit_long)
+    frequencies = frequency_table(load_case(snakemake.params.case), long)
+    write_table(frequencies, snakemake.output.frequencies)

@@ -1,18 +1,19 @@
 """Peak nutation angle over (k1, k2) from the KBM series."""
 
-import logging
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
+from _common import script_log
+
 from dualspin.analysis.sweep import nutation_map
 from dualspin.io import write_table
 from dualspin.model.parameters import load_case
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-p = snakemake.params
-table = nutation_map(
-    load_case(p.case), p.sweep, p.model, p.pointing["map_tau_end"], p.pointing["map_dtau"]
-)
-write_table(table, snakemake.output.table)
+with script_log(snakemake):
+    p = snakemake.params
+    table = nutation_map(
+        load_case(p.case), p.sweep, p.model, p.pointing["map_tau_end"], p.pointing["map_dtau"]
+    )
+    write_table(table, snakemake.output.table)

@@ -1,20 +1,21 @@
 """Write results/report.md and its self-contained HTML rendering."""
 
-import logging
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
+from _common import script_log
+
 from dualspin.io import write_text
 from dualspin.output.report import build_report
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-paths = dict(snakemake.input.items())
-paths["rrds"] = list(snakemake.input.rrds)
-paths["peer"] = list(snakemake.input.peer)
-paths["rrd_root"] = str(Path(snakemake.output.md).parent)
-md, html = build_report(paths, snakemake.params.config, Path(snakemake.output.md).parent)
-write_text(md, snakemake.output.md)
-write_text(html, snakemake.output.html)
+with script_log(snakemake):
+    paths = dict(snakemake.input.items())
+    paths["rrds"] = list(snakemake.input.rrds)
+    paths["peer"] = list(snakemake.input.peer)
+    paths["rrd_root"] = str(Path(snakemake.output.md).parent)
+    md, html = build_report(paths, snakemake.params.config, Path(snakemake.output.md).parent)
+    write_text(md, snakemake.output.md)
+    write_text(html, snakemake.output.html)

@@ -7,22 +7,23 @@ if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
 import pandas as pd
+from _common import script_log
 
 from dualspin.analysis.validation import integrator_convergence, require, verdict
 from dualspin.io import write_json, write_table
 from dualspin.model.parameters import load_case
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-v = snakemake.params.validation
-table = pd.concat(
-    [
-        integrator_convergence(load_case(p), v["methods"], v["rtols"], v["t_end"], v["dt"])
-        for p in snakemake.params.cases
-    ],
-    ignore_index=True,
-)
-result = verdict(table, v["agreement_factor"], v["drift_bound"])
-logging.info("verdict: %s", result)
-require(result)  # raises before any output is written: later stages never see a failed run
-write_table(table, snakemake.output.table)
-write_json(result, snakemake.output.verdict)
+with script_log(snakemake):
+    v = snakemake.params.validation
+    table = pd.concat(
+        [
+            integrator_convergence(load_case(p), v["methods"], v["rtols"], v["t_end"], v["dt"])
+            for p in snakemake.params.cases
+        ],
+        ignore_index=True,
+    )
+    result = verdict(table, v["agreement_factor"], v["drift_bound"])
+    logging.info("verdict: %s", result)
+    require(result)  # raises before any output is written: later stages never see a failed run
+    write_table(table, snakemake.output.table)
+    write_json(result, snakemake.output.verdict)
