@@ -7,8 +7,11 @@ assert on the values in its outputs, on incremental behaviour and on bad configs
 from __future__ import annotations
 
 import contextlib
+import csv
 import importlib.util
+import io
 import json
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -156,6 +159,86 @@ def test_library_edit_reruns_dependents(run):
         out = smk(run, "-n", "--quiet", "rules").stdout
     assert "sweep_chunk" in out and "report" in out
     assert "Nothing to be done" in smk(run, "-n").stdout
+
+
+def _planned_jobs(stdout: str) -> dict[str, int]:
+    """Job counts per rule from the stats table of ``snakemake -n --quiet rules``."""
+    jobs = {}
+    for line in stdout.splitlines():
+        parts = line.split()
+        if len(parts) == 2 and parts[1].isdigit() and parts[0] not in ("total", "all"):
+            jobs[parts[0]] = int(parts[1])
+    return jobs
+
+
+def _dependent_jobs(wd: Path, path: str) -> dict[str, int]:
+    """Job counts per rule of every job that reads ``path``, directly or through other jobs.
+
+    Computed from the DAG (``--detailed-summary``: each output with its rule, log and input
+    files); a job is one log file, so counting distinct logs counts jobs.
+    """
+    res = smk(wd, "--detailed-summary")
+    rows = list(csv.DictReader(io.StringIO(res.stdout), delimiter="\t"))
+    changed, grown = {path}, True
+    while grown:
+        reached = {
+            r["output_file"] for r in rows if changed & set(r["input-file(s)"].split(","))
+        }
+        grown = not reached <= changed
+        changed |= reached
+    logs = {(r["rule"], r["log-file(s)"]) for r in rows if r["output_file"] in changed}
+    jobs = {}
+    for rule, _ in logs:
+        jobs[rule] = jobs.get(rule, 0) + 1
+    return jobs
+
+
+def test_case_edit_reruns_exactly_the_jobs_that_read_it(run):
+    case = "config/cases/far_box.yaml"
+    expected = _dependent_jobs(run, case)
+    assert "validate_integrators" in expected and "record_case" in expected
+    assert "sweep_chunk" not in expected and "derive_eom" not in expected  # read the other case
+    with _edited(run / case, lambda s: s.replace("epsilon: ", "epsilon: 0.0101 #", 1)):
+        planned = _planned_jobs(smk(run, "-n", "--quiet", "rules").stdout)
+    assert planned == expected
+    assert "Nothing to be done" in smk(run, "-n").stdout
+
+
+def test_missing_case_stops_the_dry_run(tmp_path):
+    wd = _copy_workflow(tmp_path)
+    cfg = yaml.safe_load((wd / "config/test.yaml").read_text())
+    cfg["validation_cases"][1] = "config/cases/missing.yaml"
+    (wd / "config/missing.yaml").write_text(yaml.safe_dump(cfg))
+    res = smk(wd, "-n", configfile="config/missing.yaml", check=False)
+    assert res.returncode == 2
+    err = res.stderr.strip().splitlines()[-1]
+    assert "validation_cases[1]" in err and "config/cases/missing.yaml" in err
+    assert "Traceback" not in res.stderr and "File " not in res.stderr
+
+
+def test_invalid_case_stops_the_dry_run(tmp_path):
+    wd = _copy_workflow(tmp_path)
+    case = wd / "config/cases/far_box.yaml"
+    case.write_text(case.read_text().replace("epsilon:", "epsilon: -1 #", 1))
+    res = smk(wd, "-n", check=False)
+    assert res.returncode == 2
+    err = res.stderr.strip().splitlines()[-1]
+    assert "config/cases/far_box.yaml" in err and "epsilon" in err
+
+
+def test_snakemake_report_zip(run):
+    res = smk(run, "--report", "results/snakemake-report.zip")
+    with zipfile.ZipFile(run / "results/snakemake-report.zip") as z:
+        names = z.namelist()
+        assert any(n.endswith("report.html") for n in names)
+        assert any(n.endswith("fig3.png") for n in names)
+        assert any(n.endswith("integrators.csv") for n in names)
+        text = "".join(
+            z.read(n).decode("utf-8", "replace") for n in names if n.endswith((".html", ".js"))
+        )
+    # the captions are rendered with the config's values
+    assert "Made by rule" in text and "validate_integrators" in text
+    assert "Error" not in res.stderr.split("Building report")[-1]
 
 
 def test_figure_edit_reruns_only_that_figure(run):

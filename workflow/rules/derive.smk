@@ -3,7 +3,11 @@
 
 rule tip_inertia:
     output:
-        json="results/derivation/tip_inertia.json",
+        json=report(
+            "results/derivation/tip_inertia.json",
+            caption="../report/tip_inertia.rst",
+            category="Derivation",
+        ),
     log:
         "logs/tip_inertia.log",
     benchmark:
@@ -23,6 +27,8 @@ rule tip_inertia:
 
 
 rule derive_eom:
+    input:
+        case=config["case"],
     output:
         json="results/derivation/eom_audit.json",
     log:
@@ -36,7 +42,6 @@ rule derive_eom:
         mem_mb=1000,
         runtime=10,
     params:
-        case=config["case"],
         t_end=config["derivation"]["printed_eom_t_end"],
         code=PKG_DIGEST,
     script:
@@ -68,7 +73,11 @@ rule errata:
         kbm="results/derivation/kbm_audit.json",
     output:
         checks="results/derivation/checks.json",
-        errata=report("results/derivation/errata.md", category="Derivation"),
+        errata=report(
+            "results/derivation/errata.md",
+            caption="../report/errata.rst",
+            category="Derivation",
+        ),
     log:
         "logs/errata.log",
     benchmark:

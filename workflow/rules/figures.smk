@@ -21,7 +21,7 @@ rule fig3:
         runtime=5,
     params:
         figures=config["figures"],
-        code=figure_digest("fig3"),
+        code=code_digest(figure="fig3"),
     script:
         "../scripts/figure.py"
 
@@ -47,7 +47,7 @@ rule fig4:
         runtime=5,
     params:
         figures=config["figures"],
-        code=figure_digest("fig4"),
+        code=code_digest(figure="fig4"),
     script:
         "../scripts/figure.py"
 
@@ -76,7 +76,7 @@ rule fig5_8:
         runtime=5,
     params:
         figures=config["figures"],
-        code=figure_digest("fig5_8"),
+        code=code_digest(figure="fig5_8"),
     script:
         "../scripts/figure.py"
 
@@ -104,7 +104,7 @@ rule fig_validity:
         runtime=5,
     params:
         figures=config["figures"],
-        code=figure_digest("fig_validity"),
+        code=code_digest(figure="fig_validity"),
         map_model=config["numerical_map"]["shape_model"],
     script:
         "../scripts/figure.py"
@@ -133,7 +133,7 @@ rule fig_epsilon:
         runtime=5,
     params:
         figures=config["figures"],
-        code=figure_digest("fig_epsilon"),
+        code=code_digest(figure="fig_epsilon"),
     script:
         "../scripts/figure.py"
 
@@ -161,7 +161,7 @@ rule fig_pointing:
         runtime=5,
     params:
         figures=config["figures"],
-        code=figure_digest("fig_pointing"),
+        code=code_digest(figure="fig_pointing"),
     script:
         "../scripts/figure.py"
 

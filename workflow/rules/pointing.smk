@@ -2,6 +2,8 @@
 
 
 rule nutation_map:
+    input:
+        case=config["case"],
     output:
         table="results/pointing/nutation_map.parquet",
     log:
@@ -15,7 +17,6 @@ rule nutation_map:
         mem_mb=1000,
         runtime=10,
     params:
-        case=config["case"],
         sweep=config["sweep"],
         model=config["figures"]["shape_model"],
         pointing=config["pointing"],

@@ -27,7 +27,11 @@ rule report:
         peer_figure=["results/figures/fig_peer.png"] if PEER_ON else [],
     output:
         md="results/report.md",
-        html="results/report.html",
+        html=report(
+            "results/report.html",
+            caption="../report/report.rst",
+            category="Summary",
+        ),
     log:
         "logs/report.log",
     conda:

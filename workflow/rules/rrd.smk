@@ -3,6 +3,7 @@
 
 rule record_case:
     input:
+        case=lambda w: VALIDATION_CASES[w.case],
         table="results/validation/comparison_{case}_long.parquet",
     output:
         rrd="results/rerun/{case}.rrd",
@@ -17,7 +18,6 @@ rule record_case:
         mem_mb=500,
         runtime=10,
     params:
-        case=lambda w: VALIDATION_CASES[w.case],
         stride=RECORDING_STRIDE,
         integrator=config["integrator"],
         code=PKG_DIGEST,
@@ -30,6 +30,7 @@ ALL_OUTPUTS += expand("results/rerun/{case}.rrd", case=VALIDATION_CASES)
 
 rule record_map_point:
     input:
+        case=config["case"],
         verdict="results/validation/integrators_verdict.json",
     output:
         rrd="results/rerun/map/{model}_k1_{k1}_k2_{k2}.rrd",
@@ -42,7 +43,6 @@ rule record_map_point:
         mem_mb=500,
         runtime=10,
     params:
-        case=config["case"],
         sweep=config["sweep"],
         numerical_map=config["numerical_map"],
         integrator=config["integrator"],

@@ -2,6 +2,8 @@
 
 
 rule sweep_chunk:
+    input:
+        case=config["case"],
     output:
         table="results/sweep/chunks/{scatteritem}.parquet",
     log:
@@ -15,7 +17,6 @@ rule sweep_chunk:
         mem_mb=500,
         runtime=5,
     params:
-        case=config["case"],
         sweep=config["sweep"],
         code=PKG_DIGEST,
     script:
@@ -42,9 +43,15 @@ rule sweep_gather:
 
 
 rule sweep_cut:
+    input:
+        case=config["case"],
     output:
         table="results/sweep/cut_k1_0.parquet",
-        minimum="results/sweep/minimum.json",
+        minimum=report(
+            "results/sweep/minimum.json",
+            caption="../report/minimum.rst",
+            category="Figs 3-4",
+        ),
     log:
         "logs/sweep_cut.log",
     benchmark:
@@ -56,7 +63,6 @@ rule sweep_cut:
         mem_mb=500,
         runtime=5,
     params:
-        case=config["case"],
         sweep=config["sweep"],
         code=PKG_DIGEST,
     script:
@@ -65,6 +71,7 @@ rule sweep_cut:
 
 rule numerical_map_chunk:
     input:
+        case=config["case"],
         verdict="results/validation/integrators_verdict.json",
     output:
         table="results/sweep/numerical_chunks/{scatteritem}.parquet",
@@ -79,7 +86,6 @@ rule numerical_map_chunk:
         mem_mb=1000,
         runtime=10,
     params:
-        case=config["case"],
         sweep=config["sweep"],
         numerical_map=config["numerical_map"],
         integrator=config["integrator"],

@@ -2,8 +2,14 @@
 
 
 rule validate_integrators:
+    input:
+        cases=list(VALIDATION_CASES.values()),
     output:
-        table="results/validation/integrators.csv",
+        table=report(
+            "results/validation/integrators.csv",
+            caption="../report/integrators.rst",
+            category="Validation",
+        ),
         verdict="results/validation/integrators_verdict.json",
     log:
         "logs/validate_integrators.log",
@@ -16,7 +22,6 @@ rule validate_integrators:
         mem_mb=500,
         runtime=20,
     params:
-        cases=list(VALIDATION_CASES.values()),
         validation=config["validation"],
         code=PKG_DIGEST,
     script:
@@ -25,6 +30,7 @@ rule validate_integrators:
 
 rule comparison:
     input:
+        case=lambda w: VALIDATION_CASES[w.case],
         verdict="results/validation/integrators_verdict.json",
     output:
         table="results/validation/comparison_{case}_{window}.parquet",
@@ -41,7 +47,6 @@ rule comparison:
         mem_mb=500,
         runtime=10,
     params:
-        case=lambda w: VALIDATION_CASES[w.case],
         tau_end=lambda w: config["paper_case"][f"{w.window}_tau_end"],
         dtau=config["paper_case"]["dtau"],
         integrator=config["integrator"],
@@ -53,12 +58,21 @@ rule comparison:
 
 rule fit_metrics:
     input:
+        case=config["case"],
         figure=f"results/validation/comparison_{CASE_NAME}_figure.parquet",
         long=f"results/validation/comparison_{CASE_NAME}_long.parquet",
     output:
-        fit="results/validation/fit_metrics.csv",
+        fit=report(
+            "results/validation/fit_metrics.csv",
+            caption="../report/fit_metrics.rst",
+            category="Figs 5-8",
+        ),
         fit_long="results/validation/fit_metrics_long.csv",
-        frequencies="results/validation/frequencies.csv",
+        frequencies=report(
+            "results/validation/frequencies.csv",
+            caption="../report/frequencies.rst",
+            category="Figs 5-8",
+        ),
     log:
         "logs/fit_metrics.log",
     benchmark:
@@ -70,7 +84,6 @@ rule fit_metrics:
         mem_mb=500,
         runtime=5,
     params:
-        case=config["case"],
         code=PKG_DIGEST,
     script:
         "../scripts/fit_metrics.py"
@@ -78,10 +91,15 @@ rule fit_metrics:
 
 rule epsilon_study:
     input:
+        case=config["case"],
         verdict="results/validation/integrators_verdict.json",
     output:
         table="results/validation/epsilon_study.csv",
-        slopes="results/validation/epsilon_slopes.csv",
+        slopes=report(
+            "results/validation/epsilon_slopes.csv",
+            caption="../report/epsilon_slopes.rst",
+            category="Beyond the paper",
+        ),
     log:
         "logs/epsilon_study.log",
     benchmark:
@@ -93,7 +111,6 @@ rule epsilon_study:
         mem_mb=500,
         runtime=10,
     params:
-        case=config["case"],
         study=config["epsilon_study"],
         integrator=config["integrator"],
         code=PKG_DIGEST,

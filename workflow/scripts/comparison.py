@@ -15,6 +15,10 @@ from dualspin.model.parameters import load_case
 with script_log(snakemake):
     p = snakemake.params
     table = comparison_table(
-        load_case(p.case), p.tau_end, p.dtau, Integrator(**p.integrator), tuple(p.boresight)
+        load_case(snakemake.input.case),
+        p.tau_end,
+        p.dtau,
+        Integrator(**p.integrator),
+        tuple(p.boresight),
     )
     write_table(table, snakemake.output.table)

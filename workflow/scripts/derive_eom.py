@@ -13,6 +13,6 @@ from dualspin.io import write_json
 from dualspin.model.parameters import load_case
 
 with script_log(snakemake):
-    audit = eom_audit(load_case(snakemake.params.case), snakemake.params.t_end)
+    audit = eom_audit(load_case(snakemake.input.case), snakemake.params.t_end)
     logging.info("numeric tie: %s", audit["numeric_tie"])
     write_json(audit, snakemake.output.json)

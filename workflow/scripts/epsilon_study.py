@@ -15,7 +15,7 @@ from dualspin.model.parameters import load_case
 with script_log(snakemake):
     s = snakemake.params.study
     table = epsilon_study(
-        load_case(snakemake.params.case),
+        load_case(snakemake.input.case),
         s["epsilons"],
         s["tau_window"],
         s["dtau"],

@@ -15,5 +15,5 @@ with script_log(snakemake):
     long = read_table(snakemake.input.long)
     write_table(fit_metrics(read_table(snakemake.input.figure)), snakemake.output.fit)
     write_table(fit_metrics(long), snakemake.output.fit_long)
-    frequencies = frequency_table(load_case(snakemake.params.case), long)
+    frequencies = frequency_table(load_case(snakemake.input.case), long)
     write_table(frequencies, snakemake.output.frequencies)

@@ -15,7 +15,7 @@ with script_log(snakemake):
     i, n = map(int, snakemake.wildcards.scatteritem.split("-of-"))
     integ = snakemake.params.integrator
     table = numerical_map_chunk(
-        load_case(snakemake.params.case),
+        load_case(snakemake.input.case),
         snakemake.params.sweep,
         snakemake.params.numerical_map,
         integ["rtol"],

@@ -14,6 +14,10 @@ from dualspin.model.parameters import load_case
 with script_log(snakemake):
     p = snakemake.params
     table = nutation_map(
-        load_case(p.case), p.sweep, p.model, p.pointing["map_tau_end"], p.pointing["map_dtau"]
+        load_case(snakemake.input.case),
+        p.sweep,
+        p.model,
+        p.pointing["map_tau_end"],
+        p.pointing["map_dtau"],
     )
     write_table(table, snakemake.output.table)

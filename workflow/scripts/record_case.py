@@ -17,5 +17,5 @@ with script_log(snakemake):
     traj, overlays = recording_inputs(table.reset_index(drop=True))
     props = {"integrator": snakemake.params.integrator, "pipeline": {"code": snakemake.params.code}}
     write_recording(
-        snakemake.output.rrd, load_case(snakemake.params.case), traj, overlays, properties=props
+        snakemake.output.rrd, load_case(snakemake.input.case), traj, overlays, properties=props
     )

@@ -15,7 +15,12 @@ from dualspin.output.recording import write_recording
 with script_log(snakemake):
     p, w = snakemake.params, snakemake.wildcards
     case = map_point_case(
-        load_case(p.case), float(w.k1), float(w.k2), p.sweep["mass"], p.sweep["density"], w.model
+        load_case(snakemake.input.case),
+        float(w.k1),
+        float(w.k2),
+        p.sweep["mass"],
+        p.sweep["density"],
+        w.model,
     )
     nm = p.numerical_map
     table = comparison_table(case, nm["tau_end"], nm["dtau"], Integrator(**p.integrator))

@@ -13,5 +13,5 @@ from dualspin.model.parameters import load_case
 
 with script_log(snakemake):
     i, n = map(int, snakemake.wildcards.scatteritem.split("-of-"))
-    case = load_case(snakemake.params.case)
+    case = load_case(snakemake.input.case)
     write_table(map_chunk(case, snakemake.params.sweep, i, n), snakemake.output.table)

@@ -12,7 +12,7 @@ from dualspin.io import write_json, write_table
 from dualspin.model.parameters import load_case
 
 with script_log(snakemake):
-    case = load_case(snakemake.params.case)
+    case = load_case(snakemake.input.case)
     table = cut(case, snakemake.params.sweep)
     write_table(table, snakemake.output.table)
     write_json(minima_table(case, table, snakemake.params.sweep), snakemake.output.minimum)

@@ -18,7 +18,7 @@ with script_log(snakemake):
     table = pd.concat(
         [
             integrator_convergence(load_case(p), v["methods"], v["rtols"], v["t_end"], v["dt"])
-            for p in snakemake.params.cases
+            for p in snakemake.input.cases
         ],
         ignore_index=True,
     )
