@@ -36,8 +36,11 @@ validation:
   t_end: 30.0                               # s per validation run (tau ~ 500, ~80 precession cycles)
   dt: 0.05
   drift_bound: 1.0e-9                       # max relative drift of |H| and T + V at the tightest rtol
-  agreement_factor: 1000.0                  # |run - reference| / amplitude <= factor * rtol: the global
-                                            # error of a local-tolerance rtol grows with the cycles run
+                                            # and at the `integrator` settings
+  error_growth: 1.0                         # |run - reference| / amplitude <= error_growth * steps * rtol:
+                                            # N local errors <= rtol add up; the flow does not amplify them
+  truth_accuracy: 1.0e-8                    # max error / amplitude of the `integrator` settings: far below
+                                            # the closed-form errors resolved (eps^2 ~ 6e-6 at eps 0.0025)
 
 paper_case:                                 # Figs 5-8
   figure_tau_end: 60.0                      # figure span: ~10 precession and ~3 torsion periods

@@ -25,7 +25,8 @@ validation:
   t_end: 5.0
   dt: 0.05
   drift_bound: 1.0e-7
-  agreement_factor: 1000.0
+  error_growth: 1.0
+  truth_accuracy: 1.0e-8
 paper_case:
   figure_tau_end: 40.0
   long_tau_end: 100.0

@@ -131,7 +131,7 @@ def results() -> dict:
         "slopes": pd.DataFrame({"window": ["fixed"], "variant": ["derived"],
                                 "variable": ["wx_bar"], "slope": [1.99]}),
         "integrators": integrators,
-        "verdict": {"ok": True, "agreement_factor": 1000.0, "drift_bound": 1e-7},
+        "verdict": {"ok": True, "error_growth": 1.0, "drift_bound": 1e-7, "truth_accuracy": 1e-8},
         "numerical_map": _numerical_map(),
         "fig_pointing": {"shape_model": "box", "variant": "derived",
                          "minimum": {"k1": 0.0, "k2": -0.9, "peak_nutation_deg": 0.3376},

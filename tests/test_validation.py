@@ -27,19 +27,61 @@ def paper():
     return load_case(PAPER)
 
 
-def test_convergence_passes_and_fails_as_bounds_say(paper):
-    table = integrator_convergence(paper, ["DOP853", "LSODA"], [1e-4, 1e-6, 1e-8], 5.0, 0.05)
-    # the difference from the reference shrinks with rtol, for every method
-    for _, g in table.groupby("method"):
+USED = Integrator("DOP853", 1e-11, 1e-13)
+
+
+@pytest.fixture(scope="module")
+def convergence(paper):
+    return integrator_convergence(paper, ["DOP853", "LSODA"], [1e-4, 1e-6, 1e-8], 5.0, 0.05, USED)
+
+
+def test_convergence_covers_the_used_settings_and_the_batch_path(convergence):
+    used = convergence[convergence.role == "used"]
+    assert set(used.path) == {"solve_ivp", "batch"}
+    assert (used.rtol == USED.rtol).all() and (used.atol == USED.atol).all()
+    # the batch path takes scipy's steps: agreement to round-off
+    fast = used[used.path == "batch"].iloc[0]
+    assert 0 < fast.diff_solve_ivp < 1e-11
+    study = convergence[convergence.role == "study"]
+    for _, g in study.groupby("method"):  # the error shrinks with rtol, for every method
         g = g.sort_values("rtol")
         assert np.all(np.diff(g.max_rel_diff.to_numpy()) > 0)
-    assert verdict(table, 1000.0, 1e-7)["ok"]
-    bad = verdict(table, 1000.0, 1e-14)
+    # the global error stays below steps x rtol (the bound of verdict), with margin
+    ratio = convergence.max_rel_diff / (convergence.steps * convergence.rtol)
+    assert (ratio < 0.5).all() and (ratio > 1e-4).all()
+
+
+def test_verdict_passes_and_fails_as_bounds_say(convergence):
+    assert verdict(convergence, 1.0, 1e-7, 1e-8)["ok"]
+    bad = verdict(convergence, 1.0, 1e-14, 1e-8)
     assert not bad["ok"] and any("drifts by" in f for f in bad["failures"])
     with pytest.raises(ValidationFailed):
         require(bad)
-    strict = verdict(table, 1.0, 1.0)  # agreement to 1 x rtol is not what DOP853 delivers
-    assert not strict["ok"] and any("differs from the reference" in f for f in strict["failures"])
+    strict = verdict(convergence, 1e-4, 1.0, 1.0)  # errors are not 1e-4 x steps x rtol
+    assert not strict["ok"]
+    assert any("differs from the reference" in f for f in strict["failures"])
+
+
+def test_verdict_fails_when_the_batch_path_departs_from_solve_ivp(convergence):
+    other = convergence.copy()
+    other.loc[other.path == "batch", "steps_tried"] += 1  # one step more than solve_ivp
+    bad = verdict(other, 1.0, 1e-7, 1e-8)
+    assert not bad["ok"] and any("tries" in f for f in bad["failures"])
+    other = convergence.copy()
+    other.loc[other.path == "batch", "diff_solve_ivp"] = 1e-3
+    bad = verdict(other, 1.0, 1e-7, 1e-8)
+    assert not bad["ok"] and any("differs from solve_ivp" in f for f in bad["failures"])
+
+
+def test_verdict_fails_on_loose_used_settings(paper):
+    """rtol 1e-4 in config.integrator: within its own error bound, not accurate enough."""
+    table = integrator_convergence(
+        paper, ["DOP853"], [1e-8], 5.0, 0.05, Integrator("DOP853", 1e-4, 1e-6)
+    )
+    bad = verdict(table, 1.0, 1e-7, 1e-8)
+    assert not bad["ok"] and all("used" in f for f in bad["failures"])
+    assert any("rtol=0.0001" in f and "> truth_accuracy" in f for f in bad["failures"])
+    assert verdict(table, 1.0, 1e-7, 1e-2)["ok"]  # a looser requirement lets it pass
 
 
 def test_measured_frequencies_recover_a_known_signal():
@@ -64,3 +106,12 @@ def test_comparison_table_paper_case(paper):
     # the closed-form nutation angle follows the numerical one
     dn = np.max(np.abs(pc.nutation_deg_derived - pc.nutation_deg_numerical))
     assert dn < 0.1 * np.ptp(pc.nutation_deg_numerical)
+
+
+def test_random_cases_stop_when_too_few_draws_are_valid(paper):
+    from dualspin.analysis.sweep import random_cases
+    from dualspin.errors import ParameterError
+
+    assert len(random_cases(paper, 3)) == 3
+    with pytest.raises(ParameterError, match="valid spacecraft"):
+        random_cases(paper, 3, mass=1e6, max_draws=50)  # every tip outweighs the platform

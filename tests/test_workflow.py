@@ -289,3 +289,17 @@ def test_validation_rule_fails_on_a_broken_integration(tmp_path):
     log = (wd / "logs/validate_integrators.log").read_text()
     assert "Traceback (most recent call last)" in log
     assert "ValidationFailed: integrator validation failed" in log
+
+
+def test_loose_integrator_settings_fail_the_gate(tmp_path):
+    """config.integrator.rtol 1e-4: the settings every later rule uses fail the validation."""
+    wd = _copy_workflow(tmp_path)
+    cfg = yaml.safe_load((wd / "config/test.yaml").read_text())
+    cfg["integrator"] = {"method": "DOP853", "rtol": 1.0e-4, "atol": 1.0e-6}
+    (wd / "config/loose.yaml").write_text(yaml.safe_dump(cfg))
+    target = "results/validation/integrators_verdict.json"
+    res = smk(wd, target, configfile="config/loose.yaml", check=False)
+    assert res.returncode != 0
+    log = (wd / "logs/validate_integrators.log").read_text()
+    assert "used solve_ivp DOP853 rtol=0.0001" in log and "> truth_accuracy" in log
+    assert not (wd / target).exists()

@@ -23,6 +23,7 @@ rule validate_integrators:
         runtime=20,
     params:
         validation=config["validation"],
+        integrator=config["integrator"],
         code=PKG_DIGEST,
     script:
         "../scripts/validate_integrators.py"

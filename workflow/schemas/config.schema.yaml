@@ -151,11 +151,12 @@ properties:
           items: {type: number, exclusiveMinimum: -1, exclusiveMaximum: 1}
   validation:
     description: >-
-      integrator validation: each method at each rtol against a tighter DOP853 reference, and
-      the drift of |H| and T + V; a failed check stops the pipeline
+      integrator validation: each method at each rtol, and the `integrator` settings through
+      solve_ivp and the batch path, against a 100x tighter DOP853 reference, and the drift of
+      |H| and T + V; a failed check stops the pipeline
     type: object
     additionalProperties: false
-    required: [methods, rtols, t_end, dt, drift_bound, agreement_factor]
+    required: [methods, rtols, t_end, dt, drift_bound, error_growth, truth_accuracy]
     properties:
       methods:
         description: scipy solve_ivp methods validated
@@ -177,14 +178,23 @@ properties:
         type: number
         exclusiveMinimum: 0
       drift_bound:
-        description: largest relative drift of |H| and T + V allowed at the tightest rtol
-        $ref: "#/$defs/tol"
-      agreement_factor:
         description: >-
-          a run passes if |run - reference| / amplitude <= agreement_factor * rtol (the global
-          error of a local tolerance grows with the cycles run)
+          largest relative drift of |H| and T + V allowed at the tightest rtol and at the
+          `integrator` settings
+        $ref: "#/$defs/tol"
+      error_growth:
+        description: >-
+          a run passes if |run - reference| / amplitude <= error_growth * steps * rtol: the
+          local errors (each <= rtol) of its accepted steps add up; the factor bounds how much
+          the flow amplifies them over the window (1: carried without growth)
         type: number
-        minimum: 1
+        exclusiveMinimum: 0
+      truth_accuracy:
+        description: >-
+          largest error / amplitude allowed for the `integrator` settings against the 100x
+          tighter reference: the numerical truth must resolve the closed-form errors
+        type: number
+        exclusiveMinimum: 0
   paper_case:
     description: Figs 5-8, the closed form against the full equations for the validation cases
     type: object

@@ -340,14 +340,18 @@ def random_cases(
     mass: float = 20.0,
     density: float = 100.0,
     seed: int = 1993,
+    max_draws: int = 10_000,
 ) -> list[Case]:
     """``base`` with n random tip shapes (|k1|, |k2| < 0.9, Eq 61) and random initial rates.
 
-    Draws that are not a valid spacecraft (a tip inertia not below A or C) are skipped.
+    Draws that are not a valid spacecraft (a tip inertia not below A or C) are skipped, at
+    most ``max_draws`` in all (:class:`ParameterError` naming ``base`` when too few are valid).
     """
     rng = np.random.default_rng(seed)
     out = []
-    while len(out) < n:
+    for _ in range(max_draws):
+        if len(out) == n:
+            break
         ix, iy, iz = (
             float(v) for v in tip_inertia(*rng.uniform(-0.9, 0.9, 2), mass, density, model)
         )
@@ -363,4 +367,8 @@ def random_cases(
             out.append(Case.from_dict(d, name=f"random{len(out)}"))
         except ParameterError:
             continue
+    if len(out) < n:
+        raise ParameterError(
+            "base", f"only {len(out)} of {max_draws} random tips give a valid spacecraft, {n} asked"
+        )
     return out

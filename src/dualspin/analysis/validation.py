@@ -1,9 +1,10 @@
 """Integrator validation and the closed form against the full equations (Figs 5-8).
 
-Later stages only consume trajectories from settings this module has validated: every
-method must agree with a tighter DOP853 reference to within ``agreement_factor * rtol``
-(relative to the amplitude), and |H| and T + V must not drift by more than ``drift_bound``
-at the tightest tolerance.
+Later stages only consume trajectories from settings this module has validated: the
+settings the pipeline integrates with (``config.integrator``, through ``solve_ivp`` and
+through the compiled batch path of the maps) and a study of methods and tolerances, each
+against a DOP853 reference 100x tighter. The bounds are those of the error control (see
+:func:`verdict`); |H| and T + V must not drift by more than ``drift_bound``.
 """
 
 from __future__ import annotations
@@ -17,15 +18,18 @@ import pandas as pd
 from scipy.optimize import minimize
 
 from dualspin import kbm
-from dualspin.errors import ValidationFailed
+from dualspin.errors import DualspinError, ValidationFailed
+from dualspin.model import batch
 from dualspin.model.integrate import (
     BARRED_COLUMNS,
     COLUMNS,
     QUAT_COLUMNS,
     Integrator,
+    integrate_counted,
     invariant_drift,
-    simulate,
     simulate_tau,
+    time_grid,
+    trajectory_table,
 )
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import barred, barred_initial, case_from_barred
@@ -37,65 +41,170 @@ COMPARED_SOLUTIONS = ("numerical", *kbm.VARIANTS, "unperturbed")  # the comparis
 VISUAL_FRACTION = 0.02  # an error below 2 % of the amplitude is invisible at column width
 
 
-def integrator_convergence(case: Case, methods, rtols, t_end: float, dt: float) -> pd.DataFrame:
-    """Difference of each (method, rtol) run from a DOP853 reference 100x tighter than all."""
-    rmin = max(min(rtols) / 100, 1e-13)  # scipy clamps rtol below ~2e-14
-    ref = simulate(case, t_end, dt, Integrator("DOP853", rmin, rmin / 100))
+REFERENCE_FACTOR = 100.0  # the reference runs at rtol / 100 of the tightest run it judges
+SCIPY_MIN_RTOL = 1e-13  # solve_ivp clamps rtol below 100 eps ~ 2.2e-14
+DOP853_STAGES = 12  # right-hand-side evaluations per step, accepted or rejected (scipy)
+DOP853_DENSE = 3  # extra evaluations per accepted step for the dense output (scipy)
+
+
+def integrator_convergence(
+    case: Case, methods, rtols, t_end: float, dt: float, used: Integrator
+) -> pd.DataFrame:
+    """Every run against a DOP853 reference ``REFERENCE_FACTOR`` x tighter than all of them.
+
+    Rows (``role``): ``study``, each method x rtol with atol = rtol / 100 through
+    ``solve_ivp``; ``used``, the settings ``used`` through ``solve_ivp`` and, for DOP853 at
+    the same tolerances, through :mod:`dualspin.model.batch` (``path`` ``batch``: the fast
+    path of the maps), with a ``solve_ivp`` DOP853 twin when ``used`` is another method.
+    ``max_rel_diff`` is the largest difference from the reference over t in [0, t_end],
+    relative to the reference amplitude of each state (``diff_solve_ivp``: the batch path's
+    from its ``solve_ivp`` twin); ``steps`` counts accepted steps (the batch path's:
+    accepted and rejected).
+    """
+    t = time_grid(t_end, dt)
+    runs = [("study", "solve_ivp", Integrator(m, r, r * 1e-2)) for m in methods for r in rtols]
+    runs.append(("used", "solve_ivp", used))
+    twin = Integrator("DOP853", used.rtol, used.atol)
+    if used.method != twin.method:
+        runs.append(("used", "solve_ivp", twin))
+    runs.append(("used", "batch", twin))
+    rmin = max(min(i.rtol for _, _, i in runs) / REFERENCE_FACTOR, SCIPY_MIN_RTOL)
+    amin = min(i.atol for _, _, i in runs) / REFERENCE_FACTOR
+    ref = trajectory_table(case, t, integrate_counted(case, t, Integrator("DOP853", rmin, amin)).y)
     amp = {c: float(np.max(np.abs(ref[c]))) for c in CONVERGENCE_COLUMNS}
-    rows = []
-    for method in methods:
-        for rtol in sorted(rtols, reverse=True):
-            t0 = time.perf_counter()
-            df = simulate(case, t_end, dt, Integrator(method, rtol, rtol * 1e-2))
-            secs = time.perf_counter() - t0
-            diff = max(float(np.max(np.abs(df[c] - ref[c]))) / amp[c] for c in CONVERGENCE_COLUMNS)
-            drift = invariant_drift(df)
-            rows.append(
-                {
-                    "case": case.name,
-                    "method": method,
-                    "rtol": rtol,
-                    "atol": rtol * 1e-2,
-                    "max_rel_diff": diff,
-                    "drift_H": drift["H_norm"],
-                    "drift_energy": drift["energy"],
-                    "seconds": secs,
-                }
+    rows, twin_run = [], None
+    for role, path, integ in runs:
+        tried = np.nan  # accepted + rejected steps, where they are known
+        t0 = time.perf_counter()
+        if path == "batch":
+            res = batch.solve_batch(
+                batch.params_from_cases([case]),
+                batch.y0_from_cases([case]),
+                t,
+                integ.rtol,
+                integ.atol,
             )
-            log.info(
-                "%s %s rtol=%g: diff %.3g, drift H %.3g E %.3g",
-                case.name,
-                method,
-                rtol,
-                diff,
-                drift["H_norm"],
-                drift["energy"],
+            y = res.require_success()[0]
+            steps = tried = int(res.n_steps[0])  # accepted + rejected
+            nfev = int(res.nfev[0])
+        else:
+            y, steps, nfev, starts = integrate_counted(case, t, integ)
+            if integ.method == "DOP853":  # 2 evaluations start each segment, then as above
+                tried = (nfev - 2 * starts - DOP853_DENSE * steps) / DOP853_STAGES
+        secs = time.perf_counter() - t0
+        run = trajectory_table(case, t, y)
+
+        def rel_diff(other, run=run):
+            return max(
+                float(np.max(np.abs(run[c] - other[c]))) / amp[c] for c in CONVERGENCE_COLUMNS
             )
+
+        diff, drift = rel_diff(ref), invariant_drift(run)
+        if role == "used" and path == "solve_ivp" and integ == twin:
+            twin_run = run
+        rows.append(
+            {
+                "case": case.name,
+                "role": role,
+                "path": path,
+                "method": integ.method,
+                "rtol": integ.rtol,
+                "atol": integ.atol,
+                "steps": steps,
+                "steps_tried": tried,
+                "nfev": nfev,
+                "max_rel_diff": diff,
+                "diff_solve_ivp": rel_diff(twin_run) if path == "batch" else np.nan,
+                "drift_H": drift["H_norm"],
+                "drift_energy": drift["energy"],
+                "seconds": secs,
+            }
+        )
+        log.info(
+            "%s %s %s %s rtol=%g: %d steps, diff %.3g, drift H %.3g E %.3g",
+            case.name,
+            role,
+            path,
+            integ.method,
+            integ.rtol,
+            steps,
+            diff,
+            drift["H_norm"],
+            drift["energy"],
+        )
     return pd.DataFrame(rows)
 
 
-def verdict(table: pd.DataFrame, agreement_factor: float, drift_bound: float) -> dict:
-    """Pass/fail of a convergence table; the tightest rtol carries the drift bound."""
+def verdict(
+    table: pd.DataFrame, error_growth: float, drift_bound: float, truth_accuracy: float
+) -> dict:
+    """Pass/fail of a convergence table (:func:`integrator_convergence`).
+
+    Global error bound: an error-per-step controller keeps each accepted step's local error
+    below rtol x the state's scale (atol is 100x smaller and does not bind here); over N
+    steps the local errors add, each carried forward by the flow, so the global error is at
+    most ``error_growth`` x N x rtol x scale, where ``error_growth`` bounds how much the
+    flow amplifies an error over the window (1 for a flow that carries errors without
+    growth: this one is conservative, its errors grow linearly in t through the phase, not
+    exponentially). Measured on the validation cases over 30 s, max_rel_diff / (N rtol) is
+    0.016-0.3 for DOP853, LSODA and Radau at rtol 1e-4 ... 1e-11, and max_rel_diff / rtol
+    itself 70-600: no fixed multiple of rtol fits all methods, N x rtol does. The
+    difference from a reference 100x tighter is the run's own error to 1 %.
+
+    Checks: every row within its bound; the used settings and the study's tightest rtol
+    conserve |H| and T + V to ``drift_bound``; their error is below ``truth_accuracy`` (the
+    numerical truth must resolve the closed form's errors it is compared with); the batch
+    path tries exactly the steps of ``solve_ivp`` DOP853 (accepted + rejected) and agrees
+    with it within the same error bound.
+    """
     failures = []
     for r in table.itertuples():
-        if r.max_rel_diff > agreement_factor * r.rtol:
+        bound = error_growth * r.steps * r.rtol
+        if not r.max_rel_diff <= bound:
             failures.append(
-                f"{r.case} {r.method} rtol={r.rtol:g}: differs from the reference by "
-                f"{r.max_rel_diff:.3g} > {agreement_factor:g} * rtol"
+                f"{r.case} {r.path} {r.method} rtol={r.rtol:g}: differs from the reference by "
+                f"{r.max_rel_diff:.3g} > error_growth * steps * rtol = {bound:.3g} "
+                f"({r.steps} steps)"
             )
-    tight = table[table.rtol == table.rtol.min()]
-    for r in tight.itertuples():
+    study = table[table.role == "study"]
+    drifting = pd.concat([study[study.rtol == study.rtol.min()], table[table.role == "used"]])
+    for r in drifting.itertuples():
         for name, v in (("|H|", r.drift_H), ("T + V", r.drift_energy)):
-            if v > drift_bound:
+            if not v <= drift_bound:
                 failures.append(
-                    f"{r.case} {r.method} rtol={r.rtol:g}: {name} drifts by {v:.3g} "
-                    f"> bound {drift_bound:g}"
+                    f"{r.case} {r.role} {r.path} {r.method} rtol={r.rtol:g}: {name} drifts "
+                    f"by {v:.3g} > bound {drift_bound:g}"
                 )
+    for r in table[table.role == "used"].itertuples():
+        if not r.max_rel_diff <= truth_accuracy:
+            failures.append(
+                f"{r.case} used {r.path} {r.method} rtol={r.rtol:g}: error {r.max_rel_diff:.3g}"
+                f" > truth_accuracy {truth_accuracy:g}"
+            )
+    for r in table[table.path == "batch"].itertuples():
+        twin = table[
+            (table.case == r.case)
+            & (table.role == "used")
+            & (table.path == "solve_ivp")
+            & (table.method == "DOP853")
+        ]
+        if twin.empty or twin.steps_tried.iloc[0] != r.steps_tried:
+            failures.append(
+                f"{r.case} batch DOP853 rtol={r.rtol:g}: tries {r.steps_tried} steps, "
+                f"solve_ivp {twin.steps_tried.tolist()}"
+            )
+        bound = error_growth * r.steps * r.rtol
+        if not r.diff_solve_ivp <= bound:
+            failures.append(
+                f"{r.case} batch DOP853 rtol={r.rtol:g}: differs from solve_ivp by "
+                f"{r.diff_solve_ivp:.3g} > {bound:.3g}"
+            )
     return {
         "ok": not failures,
         "failures": failures,
-        "agreement_factor": agreement_factor,
+        "error_growth": error_growth,
         "drift_bound": drift_bound,
+        "truth_accuracy": truth_accuracy,
     }
 
 
@@ -115,8 +224,9 @@ def comparison_table(
     return compare(case, add_pointing_columns(num, case, boresight=boresight))
 
 
-def compare(case: Case, num: pd.DataFrame,
-            max_first_order: float | None = kbm.MAX_FIRST_ORDER) -> pd.DataFrame:
+def compare(
+    case: Case, num: pd.DataFrame, max_first_order: float | None = kbm.MAX_FIRST_ORDER
+) -> pd.DataFrame:
     """The comparison table of a numerical trajectory (``simulate(..., attitude=True)`` with
     pointing columns): KBM (every variant) and unperturbed solutions on its tau grid
     (``max_first_order`` as in :func:`dualspin.kbm.solve`)."""
@@ -208,6 +318,11 @@ def measured_frequencies(tau, wx, wy, guess: tuple[float, float]) -> tuple[float
         method="Nelder-Mead",
         options={"xatol": 1e-12, "fatol": 1e-24, "maxiter": 4000},
     )
+    if not res.success:
+        raise DualspinError(
+            f"frequency fit from {tuple(guess)} did not converge after {res.nit} iterations: "
+            f"{res.message}"
+        )
     return float(res.x[0]), float(res.x[1])
 
 
@@ -314,7 +429,8 @@ def recording_inputs(pc: pd.DataFrame) -> tuple[pd.DataFrame, dict[str, pd.DataF
     for s in COMPARED_SOLUTIONS[1:]:
         name = s if s == "unperturbed" else f"kbm_{s}"
         overlays[name] = pd.DataFrame(
-            {"tau": pc.tau, **{v: pc[f"{v}_{s}"] for v in BARRED_COLUMNS}})
+            {"tau": pc.tau, **{v: pc[f"{v}_{s}"] for v in BARRED_COLUMNS}}
+        )
     return traj, overlays
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -87,8 +87,10 @@ def torque_segments(case: Case, t_eval: np.ndarray) -> list[tuple[eom.Params, np
         return [(p.torque_off(), t_eval)]
     if u >= t_eval[-1]:
         return [(p, t_eval)]
-    return [(p, np.append(t_eval[t_eval < u], u)),
-            (p.torque_off(), np.insert(t_eval[t_eval > u], 0, u))]
+    return [
+        (p, np.append(t_eval[t_eval < u], u)),
+        (p.torque_off(), np.insert(t_eval[t_eval > u], 0, u)),
+    ]
 
 
 def join_segments(t_eval: np.ndarray, until: float, first: np.ndarray, second: np.ndarray):
@@ -108,6 +110,24 @@ def integrate_state(
 
     ``progress``, if given, is called with the time of every right-hand-side evaluation
     (it does not change the result)."""
+    return _integrate(case, t_eval, integrator, attitude, progress).y
+
+
+class Counted(NamedTuple):
+    """States and the solver's work, summed over the torque segments."""
+
+    y: np.ndarray
+    steps: int  # accepted steps
+    nfev: int  # right-hand-side evaluations
+    segments: int  # solve_ivp calls
+
+
+def integrate_counted(case: Case, t_eval, integrator: Integrator = Integrator()) -> Counted:
+    """States at ``t_eval`` (6 rows) with the accepted steps and evaluations it took."""
+    return _integrate(case, t_eval, integrator, dense=True)
+
+
+def _integrate(case, t_eval, integrator, attitude=False, progress=None, dense=False) -> Counted:
     from scipy.integrate import solve_ivp
 
     t_eval = np.asarray(t_eval, dtype=float)
@@ -121,7 +141,7 @@ def integrate_state(
             progress(t)
             return eom.rhs(t, y, p)
 
-    parts = []
+    parts, steps, nfev = [], 0, 0
     for p, t in torque_segments(case, t_eval):
         sol = solve_ivp(
             fun,
@@ -132,15 +152,18 @@ def integrate_state(
             rtol=integrator.rtol,
             atol=integrator.atol,
             args=(p,),
+            dense_output=dense,
         )
         if not sol.success:
             raise DualspinError(f"integration failed ({integrator.method}): {sol.message}")
         parts.append(sol.y)
+        steps += len(sol.sol.ts) - 1 if dense else 0
+        nfev += int(sol.nfev)
         y0 = sol.y[:, -1]
     y = parts[0] if len(parts) == 1 else join_segments(t_eval, case.torque_until, *parts)
     if attitude:
         y[6:10] /= np.linalg.norm(y[6:10], axis=0)
-    return y
+    return Counted(y, steps, nfev, len(parts))
 
 
 def trajectory_table(case: Case, t, y) -> pd.DataFrame:
