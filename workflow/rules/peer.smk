@@ -24,7 +24,7 @@ rule peer_case:
     log:
         "logs/peer_case/{case}.log",
     benchmark:
-        "benchmarks/peer_case/{case}.tsv"
+        "logs/benchmarks/peer_case/{case}.tsv"
     conda:
         "../envs/pipeline.yaml"
     threads: 1

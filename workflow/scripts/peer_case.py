@@ -6,15 +6,18 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
+from _common import script_log
+
 from dualspin.analysis.peer import study
 from dualspin.io import write_json, write_table
 from dualspin.model.integrate import Integrator
 from dualspin.model.parameters import load_case
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-integrator = Integrator(**snakemake.params.integrator)
-table, summary = study(load_case(snakemake.input.case), snakemake.params.peer, integrator)
-logging.info("verdict %s: max rate difference %.3e rad/s", summary["verdict"],
-             summary["max_rate_diff"])
-write_table(table, snakemake.output.table)
-write_json(summary, snakemake.output.summary)
+with script_log(snakemake):
+    integrator = Integrator(**snakemake.params.integrator)
+    table, summary = study(load_case(snakemake.input.case), snakemake.params.peer, integrator)
+    logging.info(
+        "verdict %s: max rate difference %.3e rad/s", summary["verdict"], summary["max_rate_diff"]
+    )
+    write_table(table, snakemake.output.table)
+    write_json(summary, snakemake.output.summary)
