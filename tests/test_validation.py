@@ -115,3 +115,18 @@ def test_random_cases_stop_when_too_few_draws_are_valid(paper):
     assert len(random_cases(paper, 3)) == 3
     with pytest.raises(ParameterError, match="valid spacecraft"):
         random_cases(paper, 3, mass=1e6, max_draws=50)  # every tip outweighs the platform
+
+
+def test_frequency_fit_that_does_not_converge_raises(monkeypatch):
+    from scipy.optimize import OptimizeResult
+
+    from dualspin.analysis import validation
+    from dualspin.errors import DualspinError
+
+    def stalled(fun, x0, **kw):
+        return OptimizeResult(x=x0, success=False, nit=4000, message="Maximum iterations")
+
+    monkeypatch.setattr(validation, "minimize", stalled)
+    tau = np.linspace(0, 40, 81)
+    with pytest.raises(DualspinError, match="did not converge"):
+        measured_frequencies(tau, np.cos(tau), np.sin(tau), (1.0, 0.3))

@@ -181,9 +181,7 @@ def _dependent_jobs(wd: Path, path: str) -> dict[str, int]:
     rows = list(csv.DictReader(io.StringIO(res.stdout), delimiter="\t"))
     changed, grown = {path}, True
     while grown:
-        reached = {
-            r["output_file"] for r in rows if changed & set(r["input-file(s)"].split(","))
-        }
+        reached = {r["output_file"] for r in rows if changed & set(r["input-file(s)"].split(","))}
         grown = not reached <= changed
         changed |= reached
     logs = {(r["rule"], r["log-file(s)"]) for r in rows if r["output_file"] in changed}
@@ -251,6 +249,32 @@ def test_figure_edit_reruns_only_that_figure(run):
         jobs = smk(run, "-n", "--quiet", "rules").stdout
     assert "fig4" in jobs and "fig3" not in jobs and "fig5_8" not in jobs
     assert "sweep_chunk" not in jobs and "numerical_map_chunk" not in jobs
+
+
+def test_shared_figure_helper_edit_reruns_the_figures_that_use_it(run):
+    """A helper called by some figure functions only: editing it re-runs just those figures."""
+    import ast
+
+    src = (run / "src/dualspin/output/figures.py").read_text()
+    defs = {
+        n.name: ast.get_source_segment(src, n)
+        for n in ast.parse(src).body
+        if isinstance(n, ast.FunctionDef)
+    }
+    rules = ("fig3", "fig4", "fig5_8", "fig_validity", "fig_epsilon", "fig_pointing")
+    callers = {h: {f for f, body in defs.items() if f != h and f"{h}(" in body} for h in defs}
+    helper = next(h for h, c in callers.items() if c and c < set(rules) and len(c) < len(rules))
+    users = callers[helper]
+
+    def edit(text):
+        head = text.index(f"def {helper}(")
+        body = text.index(":\n", text.index(")", head)) + 2
+        return text[:body] + "    # restyled\n" + text[body:]
+
+    with _edited(run / "src/dualspin/output/figures.py", edit):
+        jobs = _planned_jobs(smk(run, "-n", "--quiet", "rules").stdout)
+    assert {r for r in jobs if r in rules} == users, helper
+    assert "sweep_chunk" not in jobs and "comparison" not in jobs
 
 
 @pytest.mark.parametrize(

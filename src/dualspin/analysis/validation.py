@@ -316,7 +316,10 @@ def measured_frequencies(tau, wx, wy, guess: tuple[float, float]) -> tuple[float
         resid,
         np.asarray(guess, float),
         method="Nelder-Mead",
-        options={"xatol": 1e-12, "fatol": 1e-24, "maxiter": 4000},
+        # converged when the simplex spans <= 1e-12 in both frequencies; no test on the
+        # residual, which does not vanish at the minimum (other harmonics) and whose vertex
+        # differences there are round-off
+        options={"xatol": 1e-12, "fatol": np.inf, "maxiter": 4000},
     )
     if not res.success:
         raise DualspinError(
