@@ -83,8 +83,8 @@ def _reached(src, function):
     }
     if function not in defs:
         raise ValueError(f"{FIGURES_MODULE.name} has no function {function!r}")
-    keep = [n for n in tree.body if n not in defs.values()]
-    todo, seen = [defs[function], *keep], {function}
+    keep = [n for n in tree.body if n not in defs.values()] + [defs[function]]
+    todo, seen = list(keep), {function}
     while todo:
         for node in ast.walk(todo.pop()):
             name = getattr(node, "id", None)
