@@ -53,6 +53,7 @@ def _check_cases():
     named += [
         (f"validation_cases[{i}]", p) for i, p in enumerate(config["validation_cases"])
     ]
+    named += [(f"peer.cases[{i}]", p) for i, p in enumerate(config["peer"]["cases"])]
     for key, path in named:
         try:
             load_case(path)

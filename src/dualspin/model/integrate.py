@@ -87,10 +87,8 @@ def torque_segments(case: Case, t_eval: np.ndarray) -> list[tuple[eom.Params, np
         return [(p.torque_off(), t_eval)]
     if u >= t_eval[-1]:
         return [(p, t_eval)]
-    return [
-        (p, np.append(t_eval[t_eval < u], u)),
-        (p.torque_off(), np.insert(t_eval[t_eval > u], 0, u)),
-    ]
+    return [(p, np.append(t_eval[t_eval < u], u)),
+            (p.torque_off(), np.insert(t_eval[t_eval > u], 0, u))]
 
 
 def join_segments(t_eval: np.ndarray, until: float, first: np.ndarray, second: np.ndarray):
