@@ -146,9 +146,10 @@ def verdict(
     most ``error_growth`` x N x rtol x scale, where ``error_growth`` bounds how much the
     flow amplifies an error over the window (1 for a flow that carries errors without
     growth: this one is conservative, its errors grow linearly in t through the phase, not
-    exponentially). Measured on the validation cases over 30 s, max_rel_diff / (N rtol) is
-    0.016-0.3 for DOP853, LSODA and Radau at rtol 1e-4 ... 1e-11, and max_rel_diff / rtol
-    itself 70-600: no fixed multiple of rtol fits all methods, N x rtol does. The
+    exponentially). Measured on the validation cases over 30 s at rtol 1e-4 ... 1e-11,
+    max_rel_diff / (N rtol) is 0.03-0.3 (DOP853), 0.016-0.16 (LSODA), < 0.005 (Radau), and
+    max_rel_diff / rtol 66-123, 125-580, 0.3-9: no fixed multiple of rtol fits all methods,
+    N x rtol does. The
     difference from a reference 100x tighter is the run's own error to 1 %.
 
     Checks: every row within its bound; the used settings and the study's tightest rtol
