@@ -19,6 +19,7 @@ include: "workflow/rules/pointing.smk"
 include: "workflow/rules/peer.smk"
 include: "workflow/rules/rrd.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/maneuver.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/targets.smk"
 

@@ -76,3 +76,14 @@ peer:                                       # the same craft in Basilisk (extra 
 figures:                                    # which map the paper's Figs 3-4 are drawn from
   shape_model: box                          # Eq 62's homogeneous tip: reproduces Fig 4's minimum
   variant: derived                          # the consistent KBM solution (Fig 4 overlays the others)
+
+maneuver:                                   # beyond the paper: rotor torque and beam damping
+  theta_deg: 0.3                            # rms nutation every maneuver starts from
+  spin_up: {delta_h: 2000.0, torques: [2.0, 5.0, 20.0, 50.0], samples: 801}
+  energy_sink:
+    crafts: [config/cases/paper_eq63.yaml, config/cases/counter_spin.yaml]
+    names: [paper, counter_spin]
+    zetas: [0.0025, 0.005, 0.01]            # beam damping ratios
+    spans: 1.0                              # run length in time constants
+    samples: 1601
+  resonance: {gammas: [1.3, 0.8], torques: [20.0, 50.0, 100.0, 200.0, 500.0, 1000.0, 2000.0], samples: 2001}

@@ -47,3 +47,13 @@ peer:
   method: RK4
   ladder: [0.01, 0.005, 0.0025, 0.00125]
   target: 1.0e-4
+maneuver:
+  theta_deg: 0.3
+  spin_up: {delta_h: 500.0, torques: [20.0, 50.0], samples: 101}
+  energy_sink:
+    crafts: [config/cases/paper_eq63.yaml, config/cases/counter_spin.yaml]
+    names: [paper, counter_spin]
+    zetas: [0.01]
+    spans: 0.2
+    samples: 201
+  resonance: {gammas: [1.3, 0.8], torques: [100.0, 2000.0], samples: 501}

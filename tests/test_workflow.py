@@ -327,3 +327,16 @@ def test_loose_integrator_settings_fail_the_gate(tmp_path):
     log = (wd / "logs/validate_integrators.log").read_text()
     assert "used solve_ivp DOP853 rtol=0.0001" in log and "> truth_accuracy" in log
     assert not (wd / target).exists()
+
+
+def test_maneuver_claims_and_figures(run):
+    claims = json.loads((run / "results/maneuver/claims.json").read_text())
+    assert [c["id"] for c in claims] == [
+        "spinup_flexible_vs_rigid", "averaged_vs_full", "energy_sink", "resonance_passage"]
+    assert all(c["verdict"] in ("reproduced", "differs") for c in claims)
+    sink = {(r["craft"], r["grows_full"]) for r in claims[2]["numbers"]}
+    assert sink == {("paper", False), ("counter_spin", True)}
+    md = (run / "results/maneuver/claims.md").read_text()
+    assert all(f"**{c['verdict']}**" in md for c in claims)
+    for name in ("energy_momentum", "nutation_envelope", "spinup_torque", "resonance"):
+        assert (run / f"results/figures/fig_{name}.png").stat().st_size > 10_000

@@ -137,6 +137,7 @@ STAGE_DIRS = {
     "validation": ("results/validation/",),
     "figures": ("paper_figures/", "results/figures/"),
     "recordings": ("results/rerun/",),
+    "maneuvers": ("results/maneuver/",),
     "report": ("results/report.",),
 }
 

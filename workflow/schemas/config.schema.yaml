@@ -36,7 +36,7 @@ $defs:
     type: string
     enum: [box, ellipsoid, elliptic_cylinder, eq63_anchored]
 required: [case, validation_cases, integrator, derivation, sweep, numerical_map, validation,
-           paper_case, epsilon_study, pointing, figures, recording]
+           paper_case, epsilon_study, pointing, figures, recording, maneuver]
 properties:
   case:
     description: >-
@@ -314,3 +314,75 @@ properties:
         description: closed-form solution drawn in Fig 3 (Fig 4 overlays the others)
         type: string
         enum: [printed, derived, improved]
+  maneuver:
+    description: >-
+      maneuvers beyond the paper (rotor torque T~ of Eq 10 not zero, beam damping c_y):
+      spin-up, energy sink, passage through gamma = 1; every run starts on the nutation mode
+    type: object
+    additionalProperties: false
+    required: [theta_deg, spin_up, energy_sink, resonance]
+    properties:
+      theta_deg:
+        description: deg, rms nutation angle every maneuver starts from
+        type: number
+        exclusiveMinimum: 0
+        maximum: 5
+      spin_up:
+        description: spin-ups of `case` adding delta_h to the rotor at each torque, no damping
+        type: object
+        additionalProperties: false
+        required: [delta_h, torques, samples]
+        properties:
+          delta_h: {type: number, exclusiveMinimum: 0,
+                    description: "N m s, rotor axial momentum added by each spin-up"}
+          torques:
+            description: N m, rotor torques (at least two, to see the error fall with torque)
+            type: array
+            minItems: 2
+            items: {type: number, exclusiveMinimum: 0}
+          samples: {type: integer, minimum: 11,
+                    description: "output samples per run (paths and the coast average)"}
+      energy_sink:
+        description: >-
+          free damped crafts; the decaying and the growing craft are named by `names`
+          (one per file of `crafts`)
+        type: object
+        additionalProperties: false
+        required: [crafts, names, zetas, spans, samples]
+        properties:
+          crafts:
+            description: case files of the crafts (their own torque and damping are replaced)
+            type: array
+            minItems: 2
+            items: {type: string, pattern: "\\.ya?ml$"}
+          names:
+            description: one label per craft file
+            type: array
+            minItems: 2
+            items: {type: string}
+          zetas:
+            description: damping ratios c_y / (2 sqrt(K_y Iy)) of the beam
+            type: array
+            minItems: 1
+            items: {type: number, exclusiveMinimum: 0, maximum: 0.2}
+          spans: {type: number, exclusiveMinimum: 0,
+                  description: "run length in averaged time constants of the nutation energy"}
+          samples: {type: integer, minimum: 11, description: "output samples per run"}
+      resonance:
+        description: spin-ups of `case` through gamma = 1 (gamma of Eq 14 falls as h_a grows)
+        type: object
+        additionalProperties: false
+        required: [gammas, torques, samples]
+        properties:
+          gammas:
+            description: gamma at the start (> 1) and at the end (< 1) of the spin-up
+            type: array
+            minItems: 2
+            maxItems: 2
+            items: {type: number, exclusiveMinimum: 0}
+          torques:
+            description: N m, rotor torques (the sweep rate d omega_z'/dt is T~/A)
+            type: array
+            minItems: 1
+            items: {type: number, exclusiveMinimum: 0}
+          samples: {type: integer, minimum: 11, description: "output samples per run"}

@@ -257,3 +257,52 @@ def verdict_resonance(rows: list[dict]) -> dict:
     return {"verdict": VERDICTS[0] if worst <= tol else VERDICTS[1],
             "max_share_difference": worst, "tolerance": tol,
             "max_flexible_vs_rigid_nutation_difference": flex}
+
+
+# -- the energy-momentum diagram and the claims -------------------------------------------
+def steady_spin_curves(case: Case, h_a) -> pd.DataFrame:
+    """Energies of the locked-tip gyrostat's steady spins at the case's |H| against h_a:
+    H along +z (E_0), along -z, and the oblique family H_z = A h_a / (A - C) where
+    |H_z| < |H| (NaN elsewhere), the bifurcation curves of the energy-momentum diagram."""
+    p, spin = _steady(case)
+    h_a = np.asarray(h_a, dtype=float)
+    H = spin.H
+    plus = sf.least_energy(p, H, h_a)
+    minus = (H + h_a) ** 2 / (2 * p.C) + h_a**2 / (2 * p.I_r)
+    hz = p.A * h_a / (p.A - p.C)
+    oblique = (H**2 - hz**2) / (2 * p.A) + (hz - h_a) ** 2 / (2 * p.C) + h_a**2 / (2 * p.I_r)
+    return pd.DataFrame({"h_a": h_a, "E_plus": plus, "E_minus": minus,
+                         "E_oblique": np.where(np.abs(hz) < H, oblique, np.nan)})
+
+
+def claims(spin_rows: list[dict], sink_rows: list[dict], passage_rows: list[dict]) -> list[dict]:
+    """The four maneuver claims with their computed verdicts and the numbers behind them."""
+    a = verdict_flexible_vs_rigid(spin_rows)
+    b = verdict_averaged_vs_full(spin_rows)
+    c = verdict_energy_sink(sink_rows)
+    d = verdict_resonance(passage_rows)
+    return [
+        {"id": "spinup_flexible_vs_rigid",
+         "claim": "the flexible craft's nutation after a spin-up equals the rigid craft's "
+                  "(Mazzoleni, Hall & Stabb 1996)", **a,
+         "numbers": [{k: r[k] for k in ("torque", "theta_full", "theta_rigid", "theta_slow")}
+                     for r in spin_rows]},
+        {"id": "averaged_vs_full",
+         "claim": "the averaged flow's nutation energy and angle at the end of a spin-up are "
+                  "within 2 % of the full equations', the error falling with the torque", **b,
+         "numbers": [{k: r[k] for k in ("torque", "energy_error", "theta_error")}
+                     for r in spin_rows]},
+        {"id": "energy_sink",
+         "claim": "damping makes the nutation decay when the platform spins slower than H/A "
+                  "and grow when faster, with the averaged time constant within 5 %", **c,
+         "numbers": [{k: r[k] for k in ("craft", "zeta", "time_constant_slow",
+                                         "time_constant_full", "grows_full")}
+                     for r in sink_rows]},
+        {"id": "resonance_passage",
+         "claim": "the share of the modal action left nutation-like by a spin-up through "
+                  "gamma = 1 follows the Landau-Zener estimate", **d,
+         "numbers": [{k: r[k] for k in ("torque", "sweep_rate", "nutation_share",
+                                         "landau_zener_share", "theta_full", "theta_rigid",
+                                         "free_torsion_amplitude")}
+                     for r in passage_rows]},
+    ]

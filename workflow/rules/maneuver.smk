@@ -1,0 +1,130 @@
+# Maneuvers beyond the paper: spin-up (flexible, rigid, averaged), energy sink (decaying and
+# growing nutation), passage through the torsion-precession resonance; claims and figures.
+
+
+rule maneuver_spin_up:
+    input:
+        case=config["case"],
+    output:
+        paths="results/maneuver/spin_up.parquet",
+        curves="results/maneuver/steady_spins.parquet",
+        rows="results/maneuver/spin_up.json",
+    log:
+        "logs/maneuver/spin_up.log",
+    conda:
+        "../envs/pipeline.yaml"
+    resources:
+        mem_mb=2000,
+    params:
+        maneuver=config["maneuver"],
+        code=PKG_DIGEST,
+    script:
+        "../scripts/maneuver.py"
+
+
+rule maneuver_energy_sink:
+    input:
+        crafts=config["maneuver"]["energy_sink"]["crafts"],
+    output:
+        series="results/maneuver/energy_sink.parquet",
+        rows="results/maneuver/energy_sink.json",
+    log:
+        "logs/maneuver/energy_sink.log",
+    conda:
+        "../envs/pipeline.yaml"
+    resources:
+        mem_mb=2000,
+    params:
+        maneuver=config["maneuver"],
+        code=PKG_DIGEST,
+    script:
+        "../scripts/maneuver.py"
+
+
+rule maneuver_resonance:
+    input:
+        case=config["case"],
+    output:
+        series="results/maneuver/resonance.parquet",
+        rows="results/maneuver/resonance.json",
+    log:
+        "logs/maneuver/resonance.log",
+    conda:
+        "../envs/pipeline.yaml"
+    resources:
+        mem_mb=2000,
+    params:
+        maneuver=config["maneuver"],
+        code=PKG_DIGEST,
+    script:
+        "../scripts/maneuver.py"
+
+
+rule maneuver_claims:
+    input:
+        spin_up="results/maneuver/spin_up.json",
+        energy_sink="results/maneuver/energy_sink.json",
+        resonance="results/maneuver/resonance.json",
+    output:
+        claims="results/maneuver/claims.json",
+        markdown="results/maneuver/claims.md",
+    log:
+        "logs/maneuver/claims.log",
+    conda:
+        "../envs/pipeline.yaml"
+    resources:
+        mem_mb=1000,
+    params:
+        maneuver=config["maneuver"],
+        code=PKG_DIGEST,
+    script:
+        "../scripts/maneuver.py"
+
+
+rule fig_maneuver:
+    input:
+        spin_up="results/maneuver/spin_up.parquet",
+        curves="results/maneuver/steady_spins.parquet",
+        spin_rows="results/maneuver/spin_up.json",
+        sink="results/maneuver/energy_sink.parquet",
+        sink_rows="results/maneuver/energy_sink.json",
+        resonance="results/maneuver/resonance.parquet",
+        resonance_rows="results/maneuver/resonance.json",
+        style=STYLE,
+    output:
+        pdf="results/figures/fig_{name}.pdf",
+        png=report(
+            "results/figures/fig_{name}.png",
+            caption="../report/fig_maneuver.rst",
+            category="Maneuvers",
+        ),
+        info="results/figures/fig_{name}.json",
+    log:
+        "logs/figures/fig_{name}.log",
+    wildcard_constraints:
+        name="energy_momentum|nutation_envelope|spinup_torque|resonance",
+    conda:
+        "../envs/pipeline.yaml"
+    resources:
+        mem_mb=1000,
+    params:
+        code=PKG_DIGEST,
+    script:
+        "../scripts/figure_maneuver.py"
+
+
+ALL_OUTPUTS += [
+    "results/maneuver/claims.json",
+    "results/maneuver/claims.md",
+    *expand(
+        "results/figures/fig_{name}.{ext}",
+        name=("energy_momentum", "nutation_envelope", "spinup_torque", "resonance"),
+        ext=("pdf", "png", "json"),
+    ),
+]
+
+
+rule maneuvers:
+    input:
+        stage_outputs("maneuvers"),
+    localrule: True

@@ -1,0 +1,49 @@
+"""One maneuver study (the rule name picks it): tables of paths and a JSON of rows."""
+
+import json
+import logging
+import math
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from snakemake.iocontainers import snakemake
+
+from dualspin.analysis import maneuver as mv
+from dualspin.io import write_json, write_table, write_text
+from dualspin.model.parameters import load_case
+from dualspin.output.report_maneuver import render
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+cfg, out, rule = snakemake.params.maneuver, snakemake.output, snakemake.rule
+theta = math.radians(cfg["theta_deg"])
+if rule == "maneuver_spin_up":
+    s = cfg["spin_up"]
+    case = load_case(snakemake.input.case)
+    paths, rows = mv.spin_up(case, s["torques"], s["delta_h"], theta, s["samples"])
+    h = paths["h_a"]
+    curves = mv.steady_spin_curves(case, [h.min() - s["delta_h"], *sorted(h), h.max()])
+    write_table(paths, out.paths)
+    write_table(curves, out.curves)
+    write_json(rows, out.rows)
+elif rule == "maneuver_energy_sink":
+    s = cfg["energy_sink"]
+    crafts = {name: load_case(path) for name, path in zip(s["names"], snakemake.input.crafts,
+                                                           strict=True)}
+    series, rows = mv.energy_sink(crafts, s["zetas"], theta, s["spans"], s["samples"])
+    write_table(series, out.series)
+    write_json(rows, out.rows)
+elif rule == "maneuver_resonance":
+    s = cfg["resonance"]
+    series, rows = mv.resonance_passage(load_case(snakemake.input.case), tuple(s["gammas"]),
+                                        s["torques"], theta, samples=s["samples"])
+    write_table(series, out.series)
+    write_json(rows, out.rows)
+elif rule == "maneuver_claims":
+    found = mv.claims(*(json.loads(open(p).read()) for p in (snakemake.input.spin_up,
+                                               snakemake.input.energy_sink,
+                                               snakemake.input.resonance)))
+    write_json(found, out.claims)
+    write_text(render(found), out.markdown)
+else:
+    raise ValueError(f"no maneuver study for rule {rule!r}")
+logging.info("%s done", rule)
