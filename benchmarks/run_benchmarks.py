@@ -24,6 +24,11 @@ Sections (each a top-level key of the JSON):
   rtol 1e-13) from Basilisk (RKF78 and RK4), ``solve_ivp`` and the batch fast path: each at
   the loosest setting of its ladder that reaches the accuracy, its run time, and the ratios.
   Skipped with a note when Basilisk is not installed.
+- ``slow_flow``: a whole spin-up (the smallest ``maneuver.spin_up`` torque of config/config.yaml,
+  adding ``delta_h``, from the nutation mode at ``theta_deg``): the final nutation energy from
+  the averaged flow (:func:`dualspin.analysis.slowflow.slow_flow`) against the full equations
+  on the batch fast path (one thread) and on the ``solve_ivp`` baseline; times, ratios and the
+  averaged flow's relative error.
 - ``snakemake``: wall time of the latest full run (``.snakemake/log``) and its slowest rules
   (the ``benchmarks/**/*.tsv`` files written by the rules' ``benchmark:`` directives).
 - ``goals``: the three performance targets (``GOALS``), measured figure, target, met or not.
@@ -474,6 +479,40 @@ def peer_section(cfg: dict, quick: bool) -> dict:
     return out
 
 
+def slow_flow_section(cfg: dict, quick: bool) -> dict:
+    from dataclasses import replace
+
+    from dualspin.analysis import slowflow
+    from dualspin.model.batch import until_from_cases
+
+    m = cfg["maneuver"]
+    torque = min(m["spin_up"]["torques"])
+    delta_h = m["spin_up"]["delta_h"] / (10.0 if quick else 1.0)
+    base = load_case(ROOT / cfg["case"])
+    case = slowflow.mode_state(replace(base, rotor_torque=torque, torque_until=delta_h / torque),
+                               np.radians(m["theta_deg"]))
+    t = np.array([0.0, case.torque_until])
+    p = eom.Params.of(case)
+    args = (params_from_cases([case]), y0_from_cases([case]), t, RTOL, ATOL)
+    solve_batch(*args, until=until_from_cases([case]), threads=1)  # load the kernel
+    res, fast_t = timed(lambda: solve_batch(*args, until=until_from_cases([case]), threads=1), 3)
+    (y_base, nfev), base_t = timed(lambda: baseline_y(case, t))
+    slow, slow_t = timed(lambda: slowflow.slow_flow(case, t), 20)
+    e_fast = float(slowflow.nutation_energy(res.y[0][:, -1], p))
+    e_base = float(slowflow.nutation_energy(y_base[:, -1], p))
+    e_slow = float(slow.nutation_energy.iloc[-1])
+    return {
+        "what": f"spin-up at {torque} N m adding {delta_h} N m s to the rotor "
+                f"({case.torque_until:.0f} s), final nutation energy",
+        "full_fast_path": fast_t, "full_baseline": base_t, "averaged": slow_t,
+        "steps_full": int(res.n_steps[0]), "nfev_baseline": int(nfev),
+        "speedup_vs_fast_path": fast_t["best_s"] / slow_t["best_s"],
+        "speedup_vs_baseline": base_t["best_s"] / slow_t["best_s"],
+        "nutation_energy": {"fast_path": e_fast, "baseline": e_base, "averaged": e_slow},
+        "averaged_relative_error": abs(e_slow / e_fast - 1.0),
+    }
+
+
 def snakemake_section() -> dict:
     """Latest run's wall time (.snakemake/log) and the slowest rules (benchmark: TSVs)."""
     out: dict = {}
@@ -540,6 +579,7 @@ def main(argv=None) -> int:
                                                (21,) if args.quick else (21, 51), cfg)
         bench["kbm"] = kbm_section(*kbm_args)
         bench["peer"] = peer_section(cfg, args.quick)
+        bench["slow_flow"] = slow_flow_section(cfg, args.quick)
         bench["snakemake"] = snakemake_section()
     kbm_rate = bench["kbm"]["points_per_s"]
     bench["goals"] = {

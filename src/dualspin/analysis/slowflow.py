@@ -83,41 +83,55 @@ def linear_matrix(p: eom.Params, spin: SteadySpin) -> np.ndarray:
     Rows of M (omega_x', omega_y', alpha'') = F, M = [[A, 0, 0], [0, A, Iy], [0, Iy, Iy]]:
     F_x = -(H - A W) w_y + W (D + Iy) alpha',  F_y = (H - A W) w_x + D W^2 alpha,
     F_alpha = -D W w_x + (D W^2 - K_y) alpha - c_y alpha', W = Omega_0, D = Ix - Iz.
+    ``spin.h_a`` may be an array (shape S): G then has shape S + (4, 4).
     """
-    W, H, D = spin.omega_0(p), spin.H, p.Ix - p.Iz
+    W = np.asarray(spin.omega_0(p), dtype=float)
+    H, D = spin.H, p.Ix - p.Iz
+    F = np.zeros(W.shape + (3, 4))
+    F[..., 0, _Y] = -(H - p.A * W)
+    F[..., 0, _ALPHA_DOT] = W * (D + p.Iy)
+    F[..., 1, _X] = H - p.A * W
+    F[..., 1, _ALPHA] = D * W * W
+    F[..., 2, _X] = -D * W
+    F[..., 2, _ALPHA] = D * W * W - p.K_y
+    F[..., 2, _ALPHA_DOT] = -p.c_y
     M = np.array([[p.A, 0.0, 0.0], [0.0, p.A, p.Iy], [0.0, p.Iy, p.Iy]])
-    F = np.array([
-        [0.0, -(H - p.A * W), 0.0, W * (D + p.Iy)],
-        [H - p.A * W, 0.0, D * W * W, 0.0],
-        [-D * W, 0.0, D * W * W - p.K_y, -p.c_y],
-    ])
-    acc = np.linalg.solve(M, F)
-    return np.array([acc[0], acc[1], [0.0, 0.0, 0.0, 1.0], acc[2]])
+    acc = np.linalg.inv(M) @ F
+    G = np.zeros(W.shape + (4, 4))
+    G[..., _X, :], G[..., _Y, :], G[..., _ALPHA_DOT, :] = acc[..., 0, :], acc[..., 1, :], \
+        acc[..., 2, :]
+    G[..., _ALPHA, _ALPHA_DOT] = 1.0
+    return G
 
 
 def quadratic_forms(p: eom.Params, spin: SteadySpin) -> dict[str, np.ndarray]:
-    """Q, P, R, N (4x4, symmetric) of E_n, Omega_0 - omega_z, alpha'^2, H_x^2 + H_y^2."""
-    W, H, D = spin.omega_0(p), spin.H, p.Ix - p.Iz
-    hx = np.array([p.A, 0.0, -D * W, 0.0])  # H_x = A w_x - D W alpha (first order)
+    """Q, P, R, N (4x4, symmetric) of E_n, Omega_0 - omega_z, alpha'^2, H_x^2 + H_y^2
+    (shape S + (4, 4) for an array ``spin.h_a`` of shape S)."""
+    W = np.asarray(spin.omega_0(p), dtype=float)
+    H, D = spin.H, p.Ix - p.Iz
+    hx = np.zeros(W.shape + (4,))  # H_x = A w_x - D W alpha (first order)
+    hx[..., _X], hx[..., _ALPHA] = p.A, -D * W
     hy = np.array([0.0, p.A, 0.0, p.Iy])  # H_y = A w_y + Iy alpha'
-    N = 2.0 * (np.outer(hx, hx) + np.outer(hy, hy))
-    e2 = np.zeros((4, 4))  # E_2 - D W^2 alpha^2 / 2 with the cross terms of Eq 4
-    e2[_X, _X] = e2[_Y, _Y] = p.A
-    e2[_Y, _ALPHA_DOT] = e2[_ALPHA_DOT, _Y] = p.Iy
-    e2[_ALPHA_DOT, _ALPHA_DOT] = p.Iy
-    e2[_ALPHA, _ALPHA] = p.K_y - D * W * W
-    Q = e2 - W * N / (2.0 * H)
+    N = 2.0 * (hx[..., :, None] * hx[..., None, :] + np.outer(hy, hy))
+    e2 = np.zeros(W.shape + (4, 4))  # E_2 - D W^2 alpha^2 / 2 with the cross terms of Eq 4
+    e2[..., _X, _X] = e2[..., _Y, _Y] = p.A
+    e2[..., _Y, _ALPHA_DOT] = e2[..., _ALPHA_DOT, _Y] = p.Iy
+    e2[..., _ALPHA_DOT, _ALPHA_DOT] = p.Iy
+    e2[..., _ALPHA, _ALPHA] = p.K_y - D * W * W
+    w = W[..., None, None]
+    Q = e2 - w * N / (2.0 * H)
     P = N / (2.0 * H)
-    P[_ALPHA, _X] -= D
-    P[_X, _ALPHA] -= D
-    P[_ALPHA, _ALPHA] += 2.0 * D * W
-    R = np.zeros((4, 4))
-    R[_ALPHA_DOT, _ALPHA_DOT] = 2.0
+    P[..., _ALPHA, _X] -= D
+    P[..., _X, _ALPHA] -= D
+    P[..., _ALPHA, _ALPHA] += 2.0 * D * W
+    R = np.zeros(W.shape + (4, 4))
+    R[..., _ALPHA_DOT, _ALPHA_DOT] = 2.0
     return {"Q": Q, "P": P / p.C, "R": R, "N": N}
 
 
 class Mode(NamedTuple):
-    """The nutation mode at a steady spin and the averages of the slow flow per unit E_n."""
+    """The nutation mode at a steady spin and the averages of the slow flow per unit E_n
+    (arrays of shape S for an array ``spin.h_a`` of shape S)."""
 
     frequency: float  # lambda [rad/s] (body-frame nutation rate)
     vector: np.ndarray  # v (4,), complex, x = Re(a v e^{i lambda t})
@@ -129,24 +143,27 @@ class Mode(NamedTuple):
 
 def nutation_mode(p: eom.Params, spin: SteadySpin) -> Mode:
     """The undamped nutation mode: of the two oscillations, the one whose angular momentum
-    H_x^2 + H_y^2 per unit |E_n| is the larger (the torsion mode carries little H)."""
-    G = linear_matrix(p._replace(c_y=0.0), spin)
-    lam, vec = np.linalg.eig(G)
+    H_x^2 + H_y^2 per unit |E_n| is the larger (the torsion mode carries little H).
+    Vectorised over an array ``spin.h_a``."""
+    lam, vec = np.linalg.eig(linear_matrix(p._replace(c_y=0.0), spin))
     forms = quadratic_forms(p, spin)
-    best = None
-    for k in np.flatnonzero(lam.imag > 0):
-        v = vec[:, k]
-        avg = {name: float(np.real(np.conj(v) @ M @ v)) for name, M in forms.items()}
-        if abs(lam[k].real) > 1e-9 * abs(lam[k]):
-            raise DualspinError(f"linearised motion is unstable at h_a = {spin.h_a}: {lam[k]}")
-        weight = avg["N"] / abs(avg["Q"])
-        if best is None or weight > best[0]:
-            best = (weight, lam[k].imag, v, avg)
-    if best is None:
-        raise DualspinError(f"no oscillatory mode at h_a = {spin.h_a}")
-    _, freq, v, avg = best
-    Q = avg["Q"]
-    return Mode(freq, v, avg["P"] / Q, avg["R"] / Q, avg["N"] / Q, math.copysign(1.0, Q))
+    avg = {name: np.real(np.einsum("...ik,...ij,...jk->...k", np.conj(vec), M, vec))
+           for name, M in forms.items()}  # Re(v_k^H M v_k) per eigenvector k
+    upper = lam.imag > 0
+    if np.any(np.abs(lam.real) > 1e-9 * np.abs(lam)):
+        raise DualspinError(f"linearised motion is unstable at h_a = {spin.h_a}")
+    if not np.all(upper.sum(axis=-1) == 2):
+        raise DualspinError(f"not two oscillatory modes at h_a = {spin.h_a}")
+    weight = np.where(upper, avg["N"] / np.abs(avg["Q"]), -np.inf)
+    k = np.argmax(weight, axis=-1)[..., None]
+
+    def pick(a):
+        return np.take_along_axis(a, k, axis=-1)[..., 0]
+
+    Q = pick(avg["Q"])
+    v = np.take_along_axis(vec, k[..., None, :], axis=-1)[..., 0]
+    return Mode(pick(lam.imag), v, pick(avg["P"]) / Q, pick(avg["R"]) / Q, pick(avg["N"]) / Q,
+                np.sign(Q))
 
 
 def rate(p: eom.Params, spin: SteadySpin, torque: float) -> float:
@@ -196,20 +213,19 @@ def slow_flow(case: Case, t, nodes: int = 12) -> pd.DataFrame:
     ha = h0 + T * on
 
     def averages(h):
-        m = nutation_mode(p, SteadySpin(H, float(h)))
-        return m.p, m.q, m.n
+        m = nutation_mode(p, SteadySpin(H, h))
+        return np.stack([m.p, m.q, m.n], axis=-1)
 
     if T != 0.0 and ha[-1] != h0:
         domain = sorted((h0, float(ha[-1])))
         x = np.polynomial.chebyshev.chebpts1(nodes)
-        table = np.array([averages(h) for h in np.polynomial.polyutils.mapdomain(
-            x, [-1.0, 1.0], domain)])
+        table = averages(np.polynomial.polyutils.mapdomain(x, [-1.0, 1.0], domain))
         cheb = [Chebyshev(np.polynomial.chebyshev.chebfit(x, table[:, k], nodes - 1),
                           domain=domain) for k in range(3)]
         log_ratio = (cheb[0] - (c / T) * cheb[1]).integ(lbnd=h0)(ha)
         p_t, q_t, n_t = (f(ha) for f in cheb)
     else:
-        p_t, q_t, n_t = (np.full(t.shape, v) for v in averages(h0))
+        p_t, q_t, n_t = (np.full(t.shape, v) for v in averages(np.array(h0)))
         log_ratio = -c * q_t * on  # no torque: h_a fixed throughout
     log_ratio = log_ratio - c * q_t * (t - on)  # after the switch: h_a fixed
     en = e0 * np.exp(log_ratio)
