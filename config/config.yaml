@@ -78,6 +78,7 @@ figures:                                    # which map the paper's Figs 3-4 are
   variant: derived                          # the consistent KBM solution (Fig 4 overlays the others)
 
 maneuver:                                   # beyond the paper: rotor torque and beam damping
+  recording_points: 5000
   theta_deg: 0.3                            # rms nutation every maneuver starts from
   spin_up: {delta_h: 2000.0, torques: [2.0, 5.0, 20.0, 50.0], samples: 801}
   energy_sink:

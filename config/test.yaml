@@ -48,6 +48,7 @@ peer:
   ladder: [0.01, 0.005, 0.0025, 0.00125]
   target: 1.0e-4
 maneuver:
+  recording_points: 200
   theta_deg: 0.3
   spin_up: {delta_h: 500.0, torques: [20.0, 50.0], samples: 101}
   energy_sink:

@@ -340,3 +340,5 @@ def test_maneuver_claims_and_figures(run):
     assert all(f"**{c['verdict']}**" in md for c in claims)
     for name in ("energy_momentum", "nutation_envelope", "spinup_torque", "resonance"):
         assert (run / f"results/figures/fig_{name}.png").stat().st_size > 10_000
+    for study in ("spin_up", "energy_sink", "resonance"):
+        assert (run / f"results/rerun/maneuver/{study}.rrd").stat().st_size > 1_000

@@ -113,7 +113,31 @@ rule fig_maneuver:
         "../scripts/figure_maneuver.py"
 
 
+rule record_maneuver:
+    input:
+        table="results/maneuver/{study}.parquet",
+    output:
+        rrd="results/rerun/maneuver/{study}.rrd",
+    log:
+        "logs/record_maneuver/{study}.log",
+    wildcard_constraints:
+        study="spin_up|energy_sink|resonance",
+    conda:
+        "../envs/pipeline.yaml"
+    resources:
+        mem_mb=2000,
+    params:
+        max_points=config["maneuver"]["recording_points"],
+        code=PKG_DIGEST,
+    script:
+        "../scripts/record_maneuver.py"
+
+
 ALL_OUTPUTS += [
+    *expand(
+        "results/rerun/maneuver/{study}.rrd",
+        study=("spin_up", "energy_sink", "resonance"),
+    ),
     "results/maneuver/claims.json",
     "results/maneuver/claims.md",
     *expand(

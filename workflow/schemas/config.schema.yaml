@@ -320,8 +320,12 @@ properties:
       spin-up, energy sink, passage through gamma = 1; every run starts on the nutation mode
     type: object
     additionalProperties: false
-    required: [theta_deg, spin_up, energy_sink, resonance]
+    required: [theta_deg, spin_up, energy_sink, resonance, recording_points]
     properties:
+      recording_points:
+        description: most samples per run in the maneuver recordings (longer runs decimated)
+        type: integer
+        minimum: 2
       theta_deg:
         description: deg, rms nutation angle every maneuver starts from
         type: number
