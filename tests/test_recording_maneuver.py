@@ -28,6 +28,6 @@ def test_recording_round_trip(tmp_path):
                                     max_points=51)
     ts, v = read_scalar_series(path, "/run_1/energy/averaged", timeline="t")
     assert len(ts) == len(decimate(df, 51)) and ts[-1] == pytest.approx(10.0)
-    np.testing.assert_allclose(v, np.exp(-1.01 * ts), rtol=1e-12)
+    np.testing.assert_allclose(v, decimate(df, 51).e_slow, rtol=1e-15)  # values as logged
     with pytest.raises(ParameterError, match="lacks columns"):
         write_maneuver_recording(tmp_path / "x.rrd", "x", {"r": df}, {"nope": ("a", "full")})
