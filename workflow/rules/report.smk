@@ -25,6 +25,9 @@ rule report:
         rrds=expand("results/rerun/{case}.rrd", case=VALIDATION_CASES),
         peer=expand("results/peer/{case}.json", case=PEER_CASES) if PEER_ON else [],
         peer_figure=["results/figures/fig_peer.png"] if PEER_ON else [],
+        maneuver_spin_up="results/maneuver/spin_up.json",
+        maneuver_energy_sink="results/maneuver/energy_sink.json",
+        maneuver_resonance="results/maneuver/resonance.json",
     output:
         md="results/report.md",
         html=report(

@@ -43,7 +43,7 @@ elif rule == "maneuver_claims":
                                                snakemake.input.energy_sink,
                                                snakemake.input.resonance)))
     write_json(found, out.claims)
-    write_text(render(found), out.markdown)
+    write_text(render(found, figure_dir="../figures"), out.markdown)
 else:
     raise ValueError(f"no maneuver study for rule {rule!r}")
 logging.info("%s done", rule)

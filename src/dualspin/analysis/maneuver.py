@@ -25,6 +25,17 @@ from dualspin.model.batch import integrate_batch, params_from_cases, until_from_
 from dualspin.model.parameters import Case
 
 VERDICTS = ("reproduced", "differs")
+STATEMENTS = {  # the claims the maneuver studies check, by key
+    "spinup_flexible_vs_rigid": "the flexible craft's nutation after a spin-up equals the "
+    "rigid craft's (Mazzoleni, Hall & Stabb, JGCD 19(1), 1996)",
+    "averaged_vs_full": "the averaged flow's nutation energy and angle at the end of a spin-up "
+    "are within 2 % of the full equations', the error falling with the torque",
+    "energy_sink": "damping makes the nutation decay when the platform spins slower than H/A "
+    "and grow when faster (Iorillo 1965, Likins 1967), the averaged time constant within 5 % "
+    "for damping ratios <= 1 %",
+    "resonance_passage": "the share of the modal action left nutation-like by a spin-up "
+    "through gamma = 1 follows the Landau-Zener estimate",
+}
 
 
 def _steady(case: Case) -> tuple[eom.Params, sf.SteadySpin]:
@@ -283,24 +294,20 @@ def claims(spin_rows: list[dict], sink_rows: list[dict], passage_rows: list[dict
     d = verdict_resonance(passage_rows)
     return [
         {"id": "spinup_flexible_vs_rigid",
-         "claim": "the flexible craft's nutation after a spin-up equals the rigid craft's "
-                  "(Mazzoleni, Hall & Stabb 1996)", **a,
+         "claim": STATEMENTS["spinup_flexible_vs_rigid"], **a,
          "numbers": [{k: r[k] for k in ("torque", "theta_full", "theta_rigid", "theta_slow")}
                      for r in spin_rows]},
         {"id": "averaged_vs_full",
-         "claim": "the averaged flow's nutation energy and angle at the end of a spin-up are "
-                  "within 2 % of the full equations', the error falling with the torque", **b,
+         "claim": STATEMENTS["averaged_vs_full"], **b,
          "numbers": [{k: r[k] for k in ("torque", "energy_error", "theta_error")}
                      for r in spin_rows]},
         {"id": "energy_sink",
-         "claim": "damping makes the nutation decay when the platform spins slower than H/A "
-                  "and grow when faster, with the averaged time constant within 5 %", **c,
+         "claim": STATEMENTS["energy_sink"], **c,
          "numbers": [{k: r[k] for k in ("craft", "zeta", "time_constant_slow",
                                          "time_constant_full", "grows_full")}
                      for r in sink_rows]},
         {"id": "resonance_passage",
-         "claim": "the share of the modal action left nutation-like by a spin-up through "
-                  "gamma = 1 follows the Landau-Zener estimate", **d,
+         "claim": STATEMENTS["resonance_passage"], **d,
          "numbers": [{k: r[k] for k in ("torque", "sweep_rate", "nutation_share",
                                          "landau_zener_share", "theta_full", "theta_rigid",
                                          "free_torsion_amplitude")}
