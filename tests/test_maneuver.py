@@ -6,6 +6,7 @@ import math
 from dataclasses import replace
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from dualspin import load_case
@@ -84,3 +85,15 @@ def test_resonance_passage_conserves_action_when_slow(paper):
     assert r["theta_full"] < 0.7 * r["theta_rigid"]
     assert mv.verdict_resonance(rows)["verdict"] == "reproduced"
     assert mv.verdict_resonance([dict(r, landau_zener_share=0.5)])["verdict"] == "differs"
+
+
+def test_report_claims_read_the_study_rows():
+    from dualspin.output import claims as C
+    from dualspin.output.verdict import Verdict
+
+    sink = {c.key: c for c in C.MANEUVER_CLAIMS}["energy_sink"]
+    rows = _sink_rows()
+    assert sink.check({"maneuver_energy_sink": rows}).verdict == Verdict.REPRODUCED
+    flipped = [rows[0], dict(rows[1], grows_full=False)]
+    assert sink.check({"maneuver_energy_sink": flipped}).verdict == Verdict.DIFFERS
+    assert sink not in C.claims_for({"cut": pd.DataFrame({"shape_model": []})})

@@ -18,6 +18,7 @@ from decimal import Decimal
 import numpy as np
 
 from dualspin.analysis import curves, peer
+from dualspin.analysis import maneuver as mv
 from dualspin.analysis.validation import VISUAL_FRACTION
 from dualspin.audit.status import Status
 from dualspin.output.verdict import Outcome, Verdict, worst
@@ -39,6 +40,9 @@ RESULTS = {  # name -> (rule, file): every result a claim or the report reads
     "fig_pointing": ("fig_pointing", "results/figures/fig_pointing.json"),
     "fig_validity": ("fig_validity", "results/figures/fig_validity.json"),
     "peer": ("peer_case", "results/peer/<case>.json"),
+    "maneuver_spin_up": ("maneuver_spin_up", "results/maneuver/spin_up.json"),
+    "maneuver_energy_sink": ("maneuver_energy_sink", "results/maneuver/energy_sink.json"),
+    "maneuver_resonance": ("maneuver_resonance", "results/maneuver/resonance.json"),
 }
 
 STATUS_VERDICT = {
@@ -480,6 +484,16 @@ def _peer_check(case: str) -> Callable[[Mapping], Outcome]:
     return check
 
 
+# -- Beyond the paper: rotor torque and beam damping (dualspin.analysis.maneuver) ----------
+def _maneuver_check(result: str, verdict: Callable[[list], dict]) -> Callable[[Mapping], Outcome]:
+    def check(results: Mapping) -> Outcome:
+        rows = results[result]
+        v = verdict(rows)
+        return Outcome(Verdict(v["verdict"]), {**v, "rows": rows, "deg": math.degrees(1)})
+
+    return check
+
+
 def peer_claim(case: str) -> Claim:
     """dualspin's full equations against Basilisk for one case (computed by
     :func:`dualspin.analysis.peer.verdict`)."""
@@ -508,6 +522,66 @@ def peer_claims(results: Mapping) -> list[Claim]:
     return [peer_claim(c) for c in results.get("peer", {})]
 
 
+MANEUVER_CLAIMS = (
+    Claim(
+        key="spinup_flexible_vs_rigid",
+        statement="Beyond the paper: " + mv.STATEMENTS["spinup_flexible_vs_rigid"],
+        paper="(not in the paper: its rotor is free)",
+        reads=("maneuver_spin_up: torque, theta_full, theta_rigid",),
+        tolerance="2 %, the paper's own criterion for closed form against integration",
+        template=("rms nutation after the spin-up{% for r in rows %}, {{ (r.theta_full * deg) "
+                  "| fix(4) }}° at {{ r.torque | num }} N m{% endfor %}; rigid "
+                  "{{ (rows[0].theta_rigid * deg) | fix(4) }}°; largest difference "
+                  "{{ max_relative_difference | pct }}"),
+        check=_maneuver_check("maneuver_spin_up", mv.verdict_flexible_vs_rigid),
+    ),
+    Claim(
+        key="averaged_vs_full",
+        statement="Beyond the paper: " + mv.STATEMENTS["averaged_vs_full"],
+        paper="(not in the paper)",
+        reads=("maneuver_spin_up: torque, energy_error, theta_error",),
+        tolerance="2 % at the smallest torque; the error must not grow as the torque falls",
+        template=("relative error of the final nutation energy{% for r in rows %}, "
+                  "{{ r.energy_error | num(2) }} at {{ r.torque | num }} N m{% endfor %}; of the "
+                  "angle at the smallest torque {{ theta_error_at_smallest_torque | pct }}; "
+                  "{{ 'falls' if error_falls_with_torque else 'does not fall' }} with the torque"),
+        check=_maneuver_check("maneuver_spin_up", mv.verdict_averaged_vs_full),
+    ),
+    Claim(
+        key="energy_sink",
+        statement="Beyond the paper: " + mv.STATEMENTS["energy_sink"],
+        paper="(not in the paper: no dissipation)",
+        reads=("maneuver_energy_sink: craft, zeta, time_constant_slow, time_constant_full, "
+               "grows_slow, grows_full, platform_rate, H_over_A",),
+        tolerance="5 % on the time constant (averaging neglects O(zeta) corrections); the "
+                  "sign from both the average and the full equations",
+        template=("time constants of the nutation energy, averaged vs full{% for r in rows %}; "
+                  "{{ r.craft }} zeta {{ r.zeta | num }}: {{ r.time_constant_slow | num(4) }} s "
+                  "vs {{ r.time_constant_full | num(4) }} s ({{ 'grows' if r.grows_full else "
+                  "'decays' }}){% endfor %}; largest error {{ max_time_constant_error | pct }}"),
+        check=_maneuver_check("maneuver_energy_sink", mv.verdict_energy_sink),
+    ),
+    Claim(
+        key="resonance_passage",
+        statement="Beyond the paper: " + mv.STATEMENTS["resonance_passage"],
+        paper="(not in the paper: gamma is fixed)",
+        reads=("maneuver_resonance: torque, sweep_rate, nutation_share, landau_zener_share, "
+               "theta_full, theta_rigid, free_torsion_amplitude, gap, torsion_frequency",),
+        tolerance="the estimate's own neglected order, the least frequency gap over the "
+                  "torsion frequency",
+        template=("nutation-like share of the action{% for r in rows %}, "
+                  "{{ r.nutation_share | num(2) }} (Landau-Zener {{ r.landau_zener_share | "
+                  "num(2) }}) at {{ r.torque | num }} N m{% endfor %}; nutation left "
+                  "{{ (rows[0].theta_full * deg) | fix(3) }}°-{{ (rows[-1].theta_full * deg) | "
+                  "fix(3) }}° against the rigid craft's "
+                  "{{ (rows[0].theta_rigid * deg) | fix(3) }}°, "
+                  "free torsion {{ (rows[0].free_torsion_amplitude * deg) | fix(2) }}°-"
+                  "{{ (rows[-1].free_torsion_amplitude * deg) | fix(2) }}°"),
+        check=_maneuver_check("maneuver_resonance", mv.verdict_resonance),
+    ),
+)
+
+
 def claims_for(results: Mapping) -> list[Claim]:
     """The claims the given results can address, in the report's order."""
     shapes = sorted(results["cut"].shape_model.unique())
@@ -521,4 +595,5 @@ def claims_for(results: Mapping) -> list[Claim]:
         OVERESTIMATE_CLAIM,
         FREQUENCY_CLAIM,
         POINTING_CLAIM,
+        *(c for c in MANEUVER_CLAIMS if all(r in results for r in c.results_read)),
     ]
