@@ -12,23 +12,18 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from dualspin.output.figures import (
-    DOUBLE_COLUMN,
-    SOLUTION_STYLES,
-    _require,
-    _save,
-    _styled,
-)
+from dualspin.output.figures import DOUBLE_COLUMN, _require, _save, _style_kw, _styled
 
-LOOKS = {
-    "full": SOLUTION_STYLES["numerical"] | {"label": "full equations"},
-    "slow": SOLUTION_STYLES["derived"] | {"label": "averaged flow"},
-    "rigid": SOLUTION_STYLES["unperturbed"] | {"label": "rigid (tip locked)"},
+LOOKS = {  # maneuver solution -> (look of dualspin.output.solutions, label)
+    "full": ("numerical", "full equations"),
+    "slow": ("derived", "averaged flow"),
+    "rigid": ("unperturbed", "rigid (tip locked)"),
 }
 
 
 def _kw(name: str, **over) -> dict:
-    return {k: v for k, v in LOOKS[name].items() if k != "zorder"} | over
+    look, label = LOOKS[name]
+    return {k: v for k, v in _style_kw(look, label=label).items() if k != "zorder"} | over
 
 
 @_styled

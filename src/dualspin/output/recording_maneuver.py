@@ -22,12 +22,13 @@ import rerun as rr
 import dualspin
 from dualspin.errors import ParameterError
 from dualspin.io import atomic_path
-from dualspin.output.recording import STYLE, _series
+from dualspin.output.recording import _series
+from dualspin.output.solutions import SOLUTIONS
 
-LOOKS = {
-    "full": (STYLE["numerical"][0], "full equations"),
-    "averaged": (STYLE["kbm_derived"][0], "averaged flow"),
-    "rigid": (STYLE["unperturbed"][0], "rigid (tip locked)"),
+LOOKS = {  # maneuver solution -> (colour of dualspin.output.solutions, label)
+    "full": (SOLUTIONS["numerical"].rgb, "full equations"),
+    "averaged": (SOLUTIONS["derived"].rgb, "averaged flow"),
+    "rigid": (SOLUTIONS["unperturbed"].rgb, "rigid (tip locked)"),
 }
 _NAME = re.compile(r"[A-Za-z0-9_.]+\Z")
 
