@@ -17,13 +17,17 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import rerun as rr
 
 import dualspin
-from dualspin.errors import ParameterError
+from dualspin.errors import ParameterError, missing_extra
 from dualspin.io import atomic_path
 from dualspin.output.recording import _series
 from dualspin.output.solutions import SOLUTIONS
+
+try:
+    import rerun as rr
+except ModuleNotFoundError as exc:
+    raise missing_extra(exc, "rerun") from None
 
 LOOKS = {  # maneuver solution -> (colour of dualspin.output.solutions, label)
     "full": (SOLUTIONS["numerical"].rgb, "full equations"),
