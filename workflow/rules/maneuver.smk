@@ -13,8 +13,10 @@ rule maneuver_spin_up:
         "logs/maneuver/spin_up.log",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
     resources:
         mem_mb=2000,
+        runtime=15,
     params:
         maneuver=config["maneuver"],
         code=PKG_DIGEST,
@@ -32,8 +34,10 @@ rule maneuver_energy_sink:
         "logs/maneuver/energy_sink.log",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
     resources:
         mem_mb=2000,
+        runtime=15,
     params:
         maneuver=config["maneuver"],
         code=PKG_DIGEST,
@@ -51,8 +55,10 @@ rule maneuver_resonance:
         "logs/maneuver/resonance.log",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
     resources:
         mem_mb=2000,
+        runtime=15,
     params:
         maneuver=config["maneuver"],
         code=PKG_DIGEST,
@@ -72,8 +78,10 @@ rule maneuver_claims:
         "logs/maneuver/claims.log",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
     resources:
         mem_mb=1000,
+        runtime=5,
     params:
         maneuver=config["maneuver"],
         code=PKG_DIGEST,
@@ -105,8 +113,10 @@ rule fig_maneuver:
         name="energy_momentum|nutation_envelope|spinup_torque|resonance",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
     resources:
         mem_mb=1000,
+        runtime=5,
     params:
         code=PKG_DIGEST,
     script:
@@ -124,8 +134,10 @@ rule record_maneuver:
         study="spin_up|energy_sink|resonance",
     conda:
         "../envs/pipeline.yaml"
+    threads: 1
     resources:
         mem_mb=2000,
+        runtime=5,
     params:
         max_points=config["maneuver"]["recording_points"],
         code=PKG_DIGEST,
