@@ -19,7 +19,6 @@ from scipy.optimize import minimize
 
 from dualspin import kbm
 from dualspin.errors import DualspinError, ValidationFailed
-from dualspin.model import batch
 from dualspin.model.integrate import (
     BARRED_COLUMNS,
     COLUMNS,
@@ -77,6 +76,8 @@ def integrator_convergence(
         tried = np.nan  # accepted + rejected steps, where they are known
         t0 = time.perf_counter()
         if path == "batch":
+            from dualspin.model import batch  # the fast extra: only the gate's batch path
+
             res = batch.solve_batch(
                 batch.params_from_cases([case]),
                 batch.y0_from_cases([case]),
