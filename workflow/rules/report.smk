@@ -28,6 +28,10 @@ rule report:
         maneuver_spin_up="results/maneuver/spin_up.json",
         maneuver_energy_sink="results/maneuver/energy_sink.json",
         maneuver_resonance="results/maneuver/resonance.json",
+        maneuver_figures=expand(
+            "results/figures/fig_{name}.png",
+            name=("energy_momentum", "spinup_torque", "nutation_envelope", "resonance"),
+        ),
     output:
         md="results/report.md",
         html=report(
