@@ -1,4 +1,4 @@
-"""Command line: ``dualspin simulate | check | kbm | view``.
+"""Command line: ``dualspin simulate | check | kbm | design | map | view``.
 
 Every flag, output path and case key is checked before any work starts. Bad input prints
 one line ``dualspin: error: <flag or case key>: <reason>`` to stderr and exits 2; Ctrl-C
@@ -266,6 +266,23 @@ def _add_simulate(sub) -> None:
     _add_limits(s)
     s.add_argument("--max-minutes", type=float, default=MAX_MINUTES,
                    help="refuse to start when the estimated run time is longer")
+    _add_live(s)
+
+
+def _add_live(p) -> None:
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--spawn", action="store_true",
+                   help="stream the recording to a new local Rerun Viewer while it runs")
+    g.add_argument("--connect", metavar="URL", help="stream the recording to a running viewer "
+                   "or server, e.g. rerun+http://127.0.0.1:9876/proxy")
+    g.add_argument("--serve", type=int, metavar="PORT", help="serve the recording over gRPC "
+                   "on 127.0.0.1:PORT while it runs and afterwards, until interrupted")
+
+
+def _live(args):
+    from dualspin.output.recording import Live
+
+    return Live(spawn=args.spawn, connect=args.connect, serve=args.serve)
 
 
 def _simulate(args) -> None:
@@ -292,9 +309,10 @@ def _simulate(args) -> None:
         raise ParameterError("--boresight", "must be a finite nonzero vector")
     _positive(args.max_minutes, "--max-minutes")
     outputs = _outputs(args, ("--out", TABLE_SUFFIXES), ("--rrd", (".rrd",)))
+    live = _live(args)
     case = _load(args)
     integ = Integrator(args.method, args.rtol, args.atol)
-    with_kbm = "--rrd" in outputs and not args.no_kbm
+    with_kbm = ("--rrd" in outputs or live.active) and not args.no_kbm
     if with_kbm:
         for variant in kbm.VARIANTS:
             _kbm_solution(case, variant, args.allow_near_resonance, skip_flag="--no-kbm")
@@ -305,6 +323,18 @@ def _simulate(args) -> None:
                              f"{args.max_minutes:g}")
 
     t0 = time.perf_counter()
+    if live.active:  # integrated in segments, each recorded and streamed as it is done
+        from dualspin.output.recording import record_run
+
+        with atomic_paths(*outputs.values()) as tmps:
+            df = record_run(tmps[1] if "--rrd" in outputs else None, case,
+                            time_grid(args.t_end, args.dt), integ,
+                            variants=kbm.VARIANTS if with_kbm else (), live=live,
+                            boresight=tuple(args.boresight))
+            _require_finite_table(df, "--out")
+            save_table(df, tmps[0], outputs["--out"].suffix)
+        _summary(outputs.values(), rows, time.perf_counter() - t0, ", streamed")
+        return
     with _progress(args.t_end, estimate, "s") as progress:
         df = simulate(case, args.t_end, args.dt, integ, attitude=True, progress=progress)
     df = add_pointing_columns(df, case, boresight=tuple(args.boresight))
@@ -440,6 +470,149 @@ def _kbm(args) -> None:
     _summary(outputs.values(), rows, time.perf_counter() - t0)
 
 
+# -- design and map -------------------------------------------------------------------------
+def _add_tip_search(p, n: int) -> None:
+    from dualspin import kbm
+    from dualspin.model.shapes import MODEL_NAMES
+
+    _add_case(p)
+    p.add_argument("--out-dir", required=True, help="directory for the outputs")
+    p.add_argument("--n", type=int, default=n, help="grid points per axis of (k1, k2)")
+    p.add_argument("--k1", type=float, nargs=2, default=(-0.95, 0.95), metavar=("MIN", "MAX"),
+                   help="range of k1 (Eq 61)")
+    p.add_argument("--k2", type=float, nargs=2, default=(-0.95, 0.95), metavar=("MIN", "MAX"),
+                   help="range of k2 (Eq 61)")
+    p.add_argument("--variant", default="derived", choices=kbm.VARIANTS, help="KBM variant")
+    p.add_argument("--mass", type=float, help="tip mass [kg] (default: the case's tip.shape)")
+    p.add_argument("--density", type=float,
+                   help="tip density [kg/m^3] (default: the case's tip.shape)")
+    p.add_argument("--model", choices=MODEL_NAMES,
+                   help="tip shape model (default: the case's tip.shape, else box)")
+    p.add_argument("--rtol", type=float, default=1e-10, help="relative tolerance (full eqs)")
+    p.add_argument("--atol", type=float, default=1e-12, help="absolute tolerance (full eqs)")
+
+
+def _tip_search(args, files) -> tuple:
+    """Checked axes, tolerances and output paths of design/map; then the case and tip."""
+    from dualspin.analysis.design import TipFamily
+    from dualspin.model.integrate import Integrator
+    from dualspin.output import tools
+
+    if args.n < 2:
+        raise ParameterError("--n", f"must be an integer >= 2, got {args.n}")
+    tools.guard_grid(args.n, args.n, "--n")
+    axes = []
+    for flag, (lo, hi) in (("--k1", args.k1), ("--k2", args.k2)):
+        if not -1.0 < lo < hi < 1.0:
+            raise ParameterError(flag, f"need -1 < MIN < MAX < 1, got {lo:g} {hi:g}")
+        axes.append({"min": lo, "max": hi, "n": args.n})
+    if args.cut_n < 3:
+        raise ParameterError("--cut-n", f"must be an integer >= 3, got {args.cut_n}")
+    tools.guard_grid(args.cut_n, 1, "--cut-n")
+    for flag in ("--rtol", "--atol"):
+        v = getattr(args, flag[2:])
+        if not 0 < v < 1:
+            raise ParameterError(flag, f"must be in (0, 1), got {v}")
+    for name in files:
+        check_output_path(Path(args.out_dir) / name, "--out-dir", (Path(name).suffix,))
+    case = _load(args)
+    tip = TipFamily.of(case, args.mass, args.density, args.model)
+    return case, tip, axes, Integrator("DOP853", args.rtol, args.atol)
+
+
+def _add_design(sub) -> None:
+    d = sub.add_parser(
+        "design", formatter_class=_formatter,
+        help="search the tip shape for local minima of the perturbation and of the peak "
+        "nutation (closed form), confirmed with the full equations",
+        description="Search the tip shape (k1, k2) of the case's tip family for local minima "
+        "of the paper's perturbation measure (RMS of the Omega_x coefficients) and of the peak "
+        "nutation angle, with the closed form where it is valid; confirm the best candidates "
+        "with the full equations. Writes design.json, design_grid.parquet, design.pdf/.png "
+        "and design_best.rrd (the best design's recording) into --out-dir.")
+    _add_tip_search(d, n=39)
+    d.add_argument("--cut-n", type=int, default=381, help="samples of the line k1 = 0")
+    d.add_argument("--candidates", type=int, default=3,
+                   help="minima per objective and search confirmed with the full equations")
+    d.add_argument("--tau-end", type=float, default=200.0,
+                   help="tau window of both objectives and of the confirmation")
+    d.add_argument("--dtau", type=float, default=0.5, help="step of that window")
+    d.add_argument("--no-rrd", action="store_true", help="skip the best design's recording")
+    _add_live(d)
+
+
+def _design(args) -> None:
+    from dualspin.analysis.design import STENCIL, minima_table
+    from dualspin.model.integrate import time_grid
+    from dualspin.output import tools
+
+    if not 1 <= args.candidates <= 20:
+        raise ParameterError("--candidates", f"must be in [1, 20], got {args.candidates}")
+    samples = len(time_grid(args.tau_end, args.dtau, key="--tau-end", step_key="--dtau"))
+    tools.guard_numerical(4 * args.candidates * STENCIL**2, samples, "--tau-end")
+    live = _live(args)
+    if args.no_rrd and live.active:
+        raise ParameterError("--no-rrd", "streaming needs the recording; drop --no-rrd")
+    paths = tools.DesignPaths.in_dir(args.out_dir, "design", rrd=not args.no_rrd)
+    files = [p.name for p in (paths.json, paths.grid, paths.pdf, paths.png, paths.rrd) if p]
+    case, tip, (k1, k2), integ = _tip_search(args, files)
+    spec = {"k1": k1, "k2": k2, "cut_n": args.cut_n, "candidates": args.candidates,
+            "tau_end": args.tau_end, "dtau": args.dtau}
+    t0 = time.perf_counter()
+    result = tools.run_design(case, tip, spec, args.variant, integ, paths, live=live)
+    table = minima_table(result)
+    checked = table[table.verdict != "not checked"]
+    cols = ["objective", "search", "k1", "k2", "closed_form", "full_equations",
+            "relative_error", "verdict"]
+    print(checked[cols].to_string(index=False, float_format=lambda v: f"{v:.5g}"))
+    for obj, b in result["best"].items():
+        if b:
+            print(f"best {obj}: k1 = {b['k1']:.4f}, k2 = {b['k2']:.4f}, full equations "
+                  f"{b['full_equations']:.5g} (closed form {b['closed_form']:.5g}, "
+                  f"{b['verdict']})")
+    _summary([Path(args.out_dir) / f for f in files], len(table), time.perf_counter() - t0,
+             " (minima)")
+
+
+def _add_map(sub) -> None:
+    m = sub.add_parser(
+        "map", formatter_class=_formatter,
+        help="the KBM perturbation map (Figs 3-4) and, with --numerical, the full-equation "
+        "validity map over (k1, k2)",
+        description="Map the closed form's perturbation measure over the tip shape (Fig 3), "
+        "its cut k1 = 0 with the local minima (Fig 4) and, with --numerical, where the closed "
+        "form agrees with the full equations (validity map), for the case's tip family.")
+    _add_tip_search(m, n=101)
+    m.add_argument("--cut-n", type=int, default=1901, help="samples of the line k1 = 0 (Fig 4)")
+    m.add_argument("--numerical", action="store_true",
+                   help="also integrate the full equations on a --numerical-n grid")
+    m.add_argument("--numerical-n", type=int, default=21, help="points per axis (--numerical)")
+    m.add_argument("--tau-end", type=float, default=200.0, help="window of --numerical")
+    m.add_argument("--dtau", type=float, default=0.5, help="step of that window")
+
+
+def _map(args) -> None:
+    from dualspin.model.integrate import time_grid
+    from dualspin.output import tools
+
+    numerical = None
+    files = list(tools.MAP_FILES)
+    if args.numerical:
+        if args.numerical_n < 2:
+            raise ParameterError("--numerical-n", f"must be >= 2, got {args.numerical_n}")
+        samples = len(time_grid(args.tau_end, args.dtau, key="--tau-end", step_key="--dtau"))
+        tools.guard_numerical(args.numerical_n**2, samples, "--numerical-n")
+        numerical = {"n": args.numerical_n, "tau_end": args.tau_end, "dtau": args.dtau}
+        files += tools.NUMERICAL_MAP_FILES
+    case, tip, (k1, k2), integ = _tip_search(args, files)
+    t0 = time.perf_counter()
+    info = tools.run_map(case, tip, k1, k2, args.cut_n, args.variant, args.out_dir,
+                         numerical, integ)
+    print(json.dumps(info["fig4"], indent=2, default=str))
+    _summary([Path(args.out_dir) / f for f in files], args.n**2, time.perf_counter() - t0,
+             " (map points)")
+
+
 # -- view -----------------------------------------------------------------------------------
 def _add_view(sub) -> None:
     v = sub.add_parser("view", help="open a .rrd recording in the Rerun viewer",
@@ -459,6 +632,8 @@ COMMANDS = {  # name -> (declare arguments, run)
     "simulate": (_add_simulate, _simulate),
     "check": (_add_check, _check),
     "kbm": (_add_kbm, _kbm),
+    "design": (_add_design, _design),
+    "map": (_add_map, _map),
     "view": (_add_view, _view),
 }
 

@@ -271,48 +271,58 @@ def numerical_map_chunk(
     return df
 
 
-def nutation_map(case: Case, sweep: dict, model: str, tau_end: float, dtau: float) -> pd.DataFrame:
-    """Peak nutation angle over tau in [0, tau_end] from the KBM series, over (k1, k2).
+def peak_nutation(case: Case, grid: ShapeGrid, variant: str, tau) -> tuple:
+    """Peak nutation angle [deg] over ``tau`` from the KBM series at every tip of ``grid``.
 
     H in platform axes follows from the barred rates and alpha, alpha' (Eq 14 back to SI, the
-    rotor's inertial momentum constant by Eq 20), so no integration is needed.
+    rotor's inertial momentum constant by Eq 20), so no integration is needed. Returns the
+    peak (NaN where the tip is not realisable or the solution is singular), the Eq 14 arrays
+    and the KBM solution; shapes are those of the grid.
     """
     from dualspin.analysis.pointing import nutation_angle
     from dualspin.model import eom
-    from dualspin.model.integrate import time_grid
     from dualspin.model.scaling import omega_z_prime
+
+    ini = vars(barred_initial(case))
+    wzp, eps = omega_z_prime(case), case.epsilon
+    ok = grid.realisable
+    ix, iy, iz = (np.where(ok, v, 1.0) for v in (grid.Ix, grid.Iy, grid.Iz))
+    bar = barred_arrays(case, ix, iy, iz)
+    sol = kbm.solve(bar, ini, variant)
+    ev = sol.evaluate(tau)
+    wz = ev["wz_bar"] * wzp * eps
+    state = np.stack(
+        [
+            ev["wx_bar"] * wzp * eps,
+            ev["wy_bar"] * wzp * eps,
+            wz,
+            case.A * wzp / case.I_r - wz,
+            ev["alpha_bar"],
+            ev["alpha_p_bar"] * wzp,
+        ]
+    )
+    p = eom.Params(
+        case.A, case.C, case.I_r, case.K_y, ix[..., None], iy[..., None], iz[..., None], 0.0
+    )
+    peak = np.degrees(np.max(nutation_angle(eom.angular_momentum(state, p)), axis=-1))
+    bad = ~ok | np.asarray(sol.mask)
+    return np.where(bad, np.nan, peak), bar, sol
+
+
+def nutation_map(case: Case, sweep: dict, model: str, tau_end: float, dtau: float) -> pd.DataFrame:
+    """Peak nutation angle over tau in [0, tau_end] from the KBM series, over (k1, k2)."""
+    from dualspin.model.integrate import time_grid
 
     k1 = axis(sweep["k1"], "sweep.k1")
     k2 = axis(sweep["k2"], "sweep.k2")
     tau = time_grid(tau_end, dtau, key="pointing.map_tau_end")
-    ini = vars(barred_initial(case))
-    wzp, eps = omega_z_prime(case), case.epsilon
     frames = []
     for variant in sweep["variants"]:
         for k1j in k1:
             grid = ShapeGrid.build(k1j, k2, sweep["mass"], sweep["density"], model)
-            ok = grid.realisable
-            ix, iy, iz = (np.where(ok, v, 1.0) for v in (grid.Ix, grid.Iy, grid.Iz))
-            bar = barred_arrays(case, ix, iy, iz)
-            sol = kbm.solve(bar, ini, variant)
-            ev = sol.evaluate(tau)
-            wz = ev["wz_bar"] * wzp * eps
-            state = np.stack(
-                [
-                    ev["wx_bar"] * wzp * eps,
-                    ev["wy_bar"] * wzp * eps,
-                    wz,
-                    case.A * wzp / case.I_r - wz,
-                    ev["alpha_bar"],
-                    ev["alpha_p_bar"] * wzp,
-                ]
-            )
-            p = eom.Params(
-                case.A, case.C, case.I_r, case.K_y, ix[:, None], iy[:, None], iz[:, None], 0.0
-            )
-            peak = np.degrees(np.max(nutation_angle(eom.angular_momentum(state, p)), axis=-1))
-            bad = ~ok | np.asarray(sol.mask)
-            flags = np.where(ok, np.asarray(sol.reason, dtype=object), "not realisable")
+            peak, bar, sol = peak_nutation(case, grid, variant, tau)
+            reason = np.asarray(sol.reason, dtype=object)
+            flags = np.where(grid.realisable, reason, "not realisable")
             frames.append(
                 pd.DataFrame(
                     {
@@ -324,7 +334,7 @@ def nutation_map(case: Case, sweep: dict, model: str, tau_end: float, dtau: floa
                         "Iy": grid.Iy,
                         "Iz": grid.Iz,
                         "gamma": bar["gamma"],
-                        "peak_nutation_deg": np.where(bad, np.nan, peak),
+                        "peak_nutation_deg": peak,
                         "flags": np.asarray(flags, dtype=str),
                     }
                 )

@@ -103,12 +103,14 @@ def integrate_state(
     integrator: Integrator = Integrator(),
     attitude: bool = False,
     progress: Callable[[float], None] | None = None,
+    y0: np.ndarray | None = None,
 ) -> np.ndarray:
     """States at the times ``t_eval`` (6 or 10 rows, see :mod:`dualspin.model.eom`).
 
     ``progress``, if given, is called with the time of every right-hand-side evaluation
-    (it does not change the result)."""
-    return _integrate(case, t_eval, integrator, attitude, progress).y
+    (it does not change the result). ``y0``: the state at ``t_eval[0]`` (6 or 10 rows as
+    ``attitude``) instead of the case's initial state at t = 0."""
+    return _integrate(case, t_eval, integrator, attitude, progress, y0=y0).y
 
 
 class Counted(NamedTuple):
@@ -125,13 +127,15 @@ def integrate_counted(case: Case, t_eval, integrator: Integrator = Integrator())
     return _integrate(case, t_eval, integrator, dense=True)
 
 
-def _integrate(case, t_eval, integrator, attitude=False, progress=None, dense=False) -> Counted:
+def _integrate(case, t_eval, integrator, attitude=False, progress=None, dense=False,
+               y0=None) -> Counted:
     from scipy.integrate import solve_ivp
 
     t_eval = np.asarray(t_eval, dtype=float)
-    y0 = eom.initial_state(case)
-    if attitude:
-        y0 = np.concatenate([y0, [0.0, 0.0, 0.0, 1.0]])
+    if y0 is None:
+        y0 = eom.initial_state(case)
+        if attitude:
+            y0 = np.concatenate([y0, [0.0, 0.0, 0.0, 1.0]])
     fun = eom.rhs
     if progress is not None:
 
@@ -210,6 +214,28 @@ def simulate_tau(
     df = trajectory_table(case, t, integrate_state(case, t, integrator, attitude))
     df["tau"] = tau  # exact grid values, free of the t -> tau round trip
     return df
+
+
+def simulate_segments(case: Case, t, integrator: Integrator = Integrator(), segment: int = 200):
+    """Yield the trajectory table (with attitude) on the times ``t`` [s], ``segment`` samples
+    at a time, each segment integrated from the last state of the one before.
+
+    Restarting the adaptive step at segment boundaries makes the result differ from one
+    :func:`integrate_state` call at the level of the tolerances.
+    """
+    t = np.asarray(t, dtype=float)
+    if isinstance(segment, bool) or not isinstance(segment, int) or segment < 1:
+        raise ParameterError("segment", f"must be an integer >= 1, got {segment!r}")
+    y = None
+    start = 0
+    while start < len(t):
+        stop = min(start + segment, len(t))
+        ts = t[max(start - 1, 0) : stop]  # from the previous segment's last time
+        ys = y[:, None] if len(ts) == 1 else integrate_state(case, ts, integrator, True, y0=y)
+        y = ys[:, -1].copy()
+        keep = slice(1, None) if start > 0 else slice(None)
+        yield trajectory_table(case, ts[keep], ys[:, keep])
+        start = stop
 
 
 def invariant_drift(df: pd.DataFrame) -> dict[str, float]:

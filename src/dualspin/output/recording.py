@@ -34,13 +34,17 @@ Opening a recording (README text, see :data:`OPEN_INSTRUCTIONS`).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
 import re
+import signal
 import subprocess
 import sys
+import time
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -97,6 +101,7 @@ OVERLAY_COLUMNS = ("tau", *BARRED_COLUMNS)
 OVERLAY_PREFIX = "kbm_"  # overlay names: kbm_<variant> or a solution name of SOLUTIONS
 EXTRA_COLOURS = ((255, 127, 14), (140, 86, 75), (227, 119, 194), (127, 127, 127))
 _NAME = re.compile(r"[a-z][a-z0-9_]*\Z")
+SPAWN_PORT = 9876  # gRPC port of a viewer started with Live(spawn=True)
 _TAU_TOL = 1e-9  # overlay grids must match the trajectory's tau to this (absolute)
 
 # 3-D scene (visual sizes in metres; only the beam length L comes from the case)
@@ -249,11 +254,6 @@ def _scalars(rec, entity: str, index, values) -> None:
         scalars=np.asarray(values, dtype=float)), recording=rec)
 
 
-def _series(rec, entity: str, index, values, colour, name: str, width: float = 1.5) -> None:
-    rec.log(entity, rr.SeriesLines(colors=[colour], names=[name], widths=[width]), static=True)
-    _scalars(rec, entity, index, values)
-
-
 def _tip_half_sizes(case: Case) -> np.ndarray:
     """Visual half-sizes of the tip: a uniform box with the tip's inertia ratios."""
     ix, iy, iz = case.Ix, case.Iy, case.Iz
@@ -281,27 +281,11 @@ def _footprint(z_in: np.ndarray, h: np.ndarray) -> np.ndarray:
     return np.column_stack([theta * np.cos(phi), theta * np.sin(phi)])
 
 
-def _log_world(rec, case: Case, traj: pd.DataFrame, index) -> None:
-    n = len(traj)
-    one_each = np.ones(n, dtype=np.int64)
-    q = np.column_stack([traj[c].to_numpy(dtype=float) for c in QUAT_COLUMNS])
-    H_in = pointing.angular_momentum_inertial(traj, case)[:, 0]
-    h = H_in / np.linalg.norm(H_in)
-    z_in = eom.quat_rotate(q.T, np.tile([[0.0], [0.0], [1.0]], (1, n)))
-
+def _log_world_static(rec, case: Case) -> None:
+    """The parts of the 3-D scene that do not move with time (everything but the traces)."""
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    rec.log("world/H", rr.Arrows3D(vectors=[H_LENGTH * h], colors=[(230, 190, 0)],
-                                    labels=["H"], radii=[0.02]), static=True)
-    rec.log("world/spin_axis_trace", rr.LineStrips3D([SPIN_AXIS_LENGTH * z_in.T],
-                                                     colors=[(0, 90, 230)], radii=[0.004]),
-            static=True)
-    rr.send_columns("world/spin_axis_tip", indexes=index, columns=rr.Points3D.columns(
-        positions=SPIN_AXIS_LENGTH * z_in.T).partition(one_each), recording=rec)
     rec.log("world/spin_axis_tip", rr.Points3D.from_fields(colors=[(0, 90, 230)], radii=[0.03]),
             static=True)
-
-    rr.send_columns("world/spacecraft", indexes=index,
-                    columns=rr.Transform3D.columns(quaternion=q), recording=rec)
     sc = "world/spacecraft"
     rec.log(f"{sc}/platform", rr.Boxes3D(half_sizes=[PLATFORM_HALF], colors=[(170, 175, 190)],
                                          fill_mode="solid"), static=True)
@@ -309,11 +293,6 @@ def _log_world(rec, case: Case, traj: pd.DataFrame, index) -> None:
         vectors=[(AXIS_LENGTH, 0, 0), (0, AXIS_LENGTH, 0), (0, 0, SPIN_AXIS_LENGTH)],
         colors=[(220, 40, 40), (40, 170, 40), (0, 90, 230)], labels=["x", "y", "z"],
         radii=[0.015]), static=True)
-    # rotor: spins about z relative to the platform by the angle integral of omega_s dt
-    rotor_angle = cumulative_trapezoid(traj["omega_s"].to_numpy(dtype=float),
-                                       traj["t"].to_numpy(dtype=float), initial=0.0)
-    rr.send_columns(f"{sc}/rotor", indexes=index, columns=rr.Transform3D.columns(
-        quaternion=_quat_about(2, rotor_angle)), recording=rec)
     z_rotor = PLATFORM_HALF[2] + 0.5 * ROTOR_LENGTH + 0.02
     rec.log(f"{sc}/rotor/wheel", rr.Cylinders3D(
         lengths=[ROTOR_LENGTH], radii=[ROTOR_RADIUS], centers=[(0, 0, z_rotor)],
@@ -328,23 +307,65 @@ def _log_world(rec, case: Case, traj: pd.DataFrame, index) -> None:
     rec.log(f"{sc}/beam", rr.LineStrips3D([[(0, y0, 0), (0, y0 + case.L, 0)]],
                                           colors=[(90, 90, 90)], radii=[0.02]), static=True)
     rec.log(f"{sc}/tip", rr.Transform3D(translation=(0, y0 + case.L + half[1], 0)), static=True)
-    rr.send_columns(f"{sc}/tip/twist", indexes=index, columns=rr.Transform3D.columns(
-        quaternion=_quat_about(1, traj["alpha"].to_numpy(dtype=float))), recording=rec)
     rec.log(f"{sc}/tip/twist/body", rr.Boxes3D(half_sizes=[half], colors=[(60, 160, 160)],
                                                fill_mode="solid"), static=True)
     rec.log(f"{sc}/tip/twist/axes", rr.Arrows3D(
         vectors=[(1.6 * half[0], 0, 0), (0, 0, 1.6 * half[2])],
         colors=[(220, 40, 40), (0, 90, 230)], radii=[0.01]), static=True)
-
-    fp = _footprint(z_in, h)
-    rec.log("pointing/footprint/trace", rr.LineStrips2D([fp], colors=[(0, 90, 230)],
-                                                        radii=[0.002]), static=True)
     rec.log("pointing/footprint/H", rr.Points2D([(0.0, 0.0)], colors=[(230, 190, 0)],
                                                 radii=[0.006], labels=["H"]), static=True)
-    rr.send_columns("pointing/footprint/now", indexes=index, columns=rr.Points2D.columns(
-        positions=fp).partition(one_each), recording=rec)
     rec.log("pointing/footprint/now", rr.Points2D.from_fields(colors=[(220, 40, 40)],
                                                               radii=[0.008]), static=True)
+
+
+def _log_world(rec, case: Case, traj: pd.DataFrame, index, state: dict) -> None:
+    """One segment of the 3-D scene; ``state`` carries H, the rotor angle and the traces."""
+    n = len(traj)
+    one_each = np.ones(n, dtype=np.int64)
+    q = np.column_stack([traj[c].to_numpy(dtype=float) for c in QUAT_COLUMNS])
+    if "h" not in state:  # H is constant: its direction from the first sample
+        H_in = pointing.angular_momentum_inertial(traj, case)[:, 0]
+        state["h"] = H_in / np.linalg.norm(H_in)
+        rec.log("world/H", rr.Arrows3D(vectors=[H_LENGTH * state["h"]], colors=[(230, 190, 0)],
+                                        labels=["H"], radii=[0.02]), static=True)
+    h = state["h"]
+    z_in = eom.quat_rotate(q.T, np.tile([[0.0], [0.0], [1.0]], (1, n)))
+    rr.send_columns("world/spin_axis_tip", indexes=index, columns=rr.Points3D.columns(
+        positions=SPIN_AXIS_LENGTH * z_in.T).partition(one_each), recording=rec)
+    sc = "world/spacecraft"
+    rr.send_columns(sc, indexes=index, columns=rr.Transform3D.columns(quaternion=q),
+                    recording=rec)
+    # rotor: spins about z relative to the platform by the angle integral of omega_s dt,
+    # continued across segments from the previous segment's last sample
+    t = traj["t"].to_numpy(dtype=float)
+    ws = traj["omega_s"].to_numpy(dtype=float)
+    if "rotor" in state:
+        t0, w0, a0 = state["rotor"]
+        angle = a0 + cumulative_trapezoid(np.r_[w0, ws], np.r_[t0, t], initial=0.0)[1:]
+    else:
+        angle = cumulative_trapezoid(ws, t, initial=0.0)
+    state["rotor"] = (t[-1], ws[-1], angle[-1])
+    rr.send_columns(f"{sc}/rotor", indexes=index, columns=rr.Transform3D.columns(
+        quaternion=_quat_about(2, angle)), recording=rec)
+    rr.send_columns(f"{sc}/tip/twist", indexes=index, columns=rr.Transform3D.columns(
+        quaternion=_quat_about(1, traj["alpha"].to_numpy(dtype=float))), recording=rec)
+    fp = _footprint(z_in, h)
+    rr.send_columns("pointing/footprint/now", indexes=index, columns=rr.Points2D.columns(
+        positions=fp).partition(one_each), recording=rec)
+    state.setdefault("z_in", []).append(z_in)
+    state.setdefault("footprint", []).append(fp)
+
+
+def _log_traces(rec, state: dict) -> None:
+    """The whole run's traces (static): the platform z axis tip and its footprint."""
+    if "z_in" not in state:
+        return
+    z_in = np.concatenate(state["z_in"], axis=1)
+    rec.log("world/spin_axis_trace", rr.LineStrips3D([SPIN_AXIS_LENGTH * z_in.T],
+                                                     colors=[(0, 90, 230)], radii=[0.004]),
+            static=True)
+    rec.log("pointing/footprint/trace", rr.LineStrips2D(
+        [np.concatenate(state["footprint"])], colors=[(0, 90, 230)], radii=[0.002]), static=True)
 
 
 def _about(case: Case, overlays) -> str:
@@ -361,9 +382,12 @@ def _about(case: Case, overlays) -> str:
     )
 
 
-def _write(rec, case, traj, overlays, errors, properties, with_3d) -> None:
-    index = [rr.TimeColumn("tau", duration=traj["tau"].to_numpy(dtype=float)),
-             rr.TimeColumn("t", duration=traj["t"].to_numpy(dtype=float))]
+def _style(rec, entity: str, colour, name: str, width: float = 1.5) -> None:
+    rec.log(entity, rr.SeriesLines(colors=[colour], names=[name], widths=[width]), static=True)
+
+
+def _header(rec, case, overlays, errors, properties, with_3d, with_pointing_error) -> None:
+    """Everything static: name, properties, the about page, series styles, the 3-D scene."""
     rr.send_recording_name(case.name, recording=rec)
     props = {**_case_properties(case),
              "software": {"dualspin": dualspin.__version__, "rerun_sdk": rr.__version__},
@@ -372,38 +396,211 @@ def _write(rec, case, traj, overlays, errors, properties, with_3d) -> None:
         rr.send_property(name, rr.AnyValues(**values), recording=rec)
     rec.log("about", rr.TextDocument(_about(case, overlays), media_type="text/markdown"),
             static=True)
-
-    for path, col, _ in BARRED_ENTITIES:
+    for path, _, _ in BARRED_ENTITIES:
         colour, label = _colour("numerical", 0)
-        _series(rec, f"{path}/numerical", index, traj[col], colour, label, width=2.5)
-        for i, (name, df) in enumerate(overlays.items()):
-            colour, label = _colour(name, i)
-            _series(rec, f"{path}/{name}", index, df[col], colour, label)
-        for i, (name, df) in enumerate(errors.items()):
-            colour, label = _colour(name, i)
-            _series(rec, f"error/{path}/{name}", index, df[col], colour, label)
+        _style(rec, f"{path}/numerical", colour, label, width=2.5)
+        for i, name in enumerate(overlays):
+            _style(rec, f"{path}/{name}", *_colour(name, i))
+        for i, name in enumerate(errors):
+            _style(rec, f"error/{path}/{name}", *_colour(name, i))
+    for inv in ("H_norm", "energy"):
+        _style(rec, f"invariants/relative_drift/{inv}",
+               (31, 119, 180) if inv == "H_norm" else (214, 39, 40), inv)
+    _style(rec, "pointing/nutation_deg", (0, 90, 230), "nutation")
+    if with_pointing_error:
+        _style(rec, "pointing/pointing_deg", (214, 39, 40), "boresight cone error")
+    if with_3d:
+        _log_world_static(rec, case)
+
+
+def _write(rec, case, traj, overlays, errors, state, with_3d) -> None:
+    """One segment of the time series (every row of ``traj`` and the tables beside it)."""
+    index = [rr.TimeColumn("tau", duration=traj["tau"].to_numpy(dtype=float)),
+             rr.TimeColumn("t", duration=traj["t"].to_numpy(dtype=float))]
+    for path, col, _ in BARRED_ENTITIES:
+        _scalars(rec, f"{path}/numerical", index, traj[col])
+        for name, df in overlays.items():
+            _scalars(rec, f"{path}/{name}", index, df[col])
+        for name, df in errors.items():
+            _scalars(rec, f"error/{path}/{name}", index, df[col])
     for s in STATE_COLUMNS:
         _scalars(rec, f"state/{s}", index, traj[s])
     for inv in ("H_norm", "energy"):
         v = traj[inv].to_numpy(dtype=float)
+        v0 = state.setdefault(inv, v[0])
         _scalars(rec, f"invariants/{inv}", index, v)
-        _series(rec, f"invariants/relative_drift/{inv}", index, (v - v[0]) / abs(v[0]),
-                (31, 119, 180) if inv == "H_norm" else (214, 39, 40), inv)
+        _scalars(rec, f"invariants/relative_drift/{inv}", index, (v - v0) / abs(v0))
     if "nutation_deg" in traj.columns:
         nutation = traj["nutation_deg"].to_numpy(dtype=float)
     else:
         nutation = np.degrees(pointing.nutation_angle(pointing.angular_momentum_body(traj, case)))
-    _series(rec, "pointing/nutation_deg", index, nutation, (0, 90, 230), "nutation")
+    _scalars(rec, "pointing/nutation_deg", index, nutation)
     if "pointing_deg" in traj.columns:
-        _series(rec, "pointing/pointing_deg", index, traj["pointing_deg"], (214, 39, 40),
-                "boresight cone error")
+        _scalars(rec, "pointing/pointing_deg", index, traj["pointing_deg"])
     if with_3d:
-        _log_world(rec, case, traj, index)
+        _log_world(rec, case, traj, index, state)
+
+
+@dataclass(frozen=True)
+class Live:
+    """Where a recording also goes while it is written, besides its ``.rrd`` file.
+
+    ``spawn``: start a local Rerun Viewer (needs a display) and stream to it; ``connect``:
+    stream to a running viewer or server at a gRPC URL (``rerun+http://HOST:PORT/proxy``);
+    ``serve``: run a headless gRPC server on 127.0.0.1:PORT that viewers connect to
+    (``rerun --connect rerun+http://127.0.0.1:PORT/proxy``); it keeps serving after the
+    run until interrupted (Ctrl-C or SIGTERM), then the file is closed.
+    """
+
+    spawn: bool = False
+    connect: str | None = None
+    serve: int | None = None
+
+    def __post_init__(self):
+        if self.connect is not None and not re.match(r"rerun\+https?://[^/\s]+/proxy\Z",
+                                                     self.connect):
+            raise ParameterError("--connect", f"{self.connect!r}: expected a gRPC URL "
+                                 "rerun+http://HOST:PORT/proxy")
+        if self.serve is not None and (isinstance(self.serve, bool)
+                                       or not isinstance(self.serve, int)
+                                       or not 1 <= self.serve <= 65535):
+            raise ParameterError("--serve", f"must be a port number in [1, 65535], got "
+                                 f"{self.serve!r}")
+
+    @property
+    def active(self) -> bool:
+        return self.spawn or self.connect is not None or self.serve is not None
+
+    def sinks(self) -> list:
+        """The Rerun sinks (a spawned viewer is started here)."""
+        out = []
+        if self.spawn:
+            if _headless():
+                raise ParameterError("--spawn", "no display (DISPLAY and WAYLAND_DISPLAY are "
+                                     "unset): use --serve PORT or --connect URL")
+            rr.spawn(port=SPAWN_PORT, connect=False)
+            out.append(rr.GrpcSink(f"rerun+http://127.0.0.1:{SPAWN_PORT}/proxy"))
+        if self.connect is not None:
+            out.append(rr.GrpcSink(self.connect))
+        if self.serve is not None:
+            out.append(rr.GrpcServerSink(bind_ip="127.0.0.1", port=self.serve))
+        return out
+
+    def wait(self) -> None:
+        """With ``serve``: block until interrupted, so viewers can still connect."""
+        if self.serve is None:
+            return
+        print(f"dualspin: serving the recording at rerun+http://127.0.0.1:{self.serve}/proxy "
+              "(Ctrl-C to stop)", file=sys.stderr, flush=True)
+        previous = signal.signal(signal.SIGTERM, _interrupt)
+        try:
+            while True:
+                time.sleep(0.5)
+        except KeyboardInterrupt:
+            pass
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+class RecordingWriter:
+    """A recording written (and streamed, see :class:`Live`) segment by segment.
+
+    ``send(traj, overlays, errors)`` logs one segment (tables as for
+    :func:`write_recording`, rows after the previous segment's); ``close()`` adds the
+    whole-run traces, closes every sink and renames the file into place. Used as a context
+    manager it closes on success and removes the partial file on error. ``path`` None:
+    live destinations only, no file.
+    """
+
+    def __init__(self, path, case: Case, overlays=(), errors=None, *, with_3d: bool = True,
+                 with_pointing_error: bool = False, properties=None, live: Live | None = None,
+                 application_id: str = "dualspin", recording_id: str | None = None):
+        if not isinstance(application_id, str) or not application_id:
+            raise ParameterError("application_id", "must be a non-empty string")
+        self.path = None if path is None else Path(path)
+        self.case, self.with_3d = case, with_3d
+        self.overlays = list(overlays)
+        self.errors = list(self.overlays if errors is None else errors)
+        for name in (*self.overlays, *self.errors):
+            if not isinstance(name, str) or not _NAME.match(name) or name == "numerical":
+                raise ParameterError(f"overlays.{name}", "solution names are lower-case "
+                                     "identifiers other than 'numerical' (e.g. kbm_derived)")
+        properties = _check_properties(properties)
+        self.live = live or Live()
+        self.state: dict = {}
+        self._file = contextlib.ExitStack()
+        self.tmp = None if path is None else self._file.enter_context(atomic_path(self.path))
+        blueprint = default_blueprint(bool(self.errors), with_3d, with_pointing_error)
+        self.rec = rr.RecordingStream(application_id,
+                                      recording_id=recording_id or f"{case.name}-live",
+                                      send_properties=False)
+        try:
+            if self.live.active:
+                files = [] if self.tmp is None else [rr.FileSink(self.tmp)]
+                self.rec.set_sinks(*files, *self.live.sinks(),
+                                   default_blueprint=blueprint)
+            elif self.tmp is not None:
+                self.rec.save(self.tmp, default_blueprint=blueprint)
+            else:
+                raise ParameterError("path", "give a file, a live destination or both")
+            _header(self.rec, case, self.overlays, self.errors, properties, with_3d,
+                    with_pointing_error)
+        except BaseException:
+            self.abort()
+            raise
+
+    def send(self, traj: pd.DataFrame, overlays=None, errors=None) -> None:
+        overlays = overlays or {}
+        if errors is None:
+            errors = {name: pd.DataFrame({"tau": traj["tau"], **{
+                c: df[c].to_numpy(dtype=float) - traj[c].to_numpy(dtype=float)
+                for _, c, _ in BARRED_ENTITIES}}) for name, df in overlays.items()}
+        for key, got, want in (("overlays", overlays, self.overlays),
+                               ("errors", errors, self.errors)):
+            if sorted(got) != sorted(want):
+                raise ParameterError(key, f"this recording has {want}, got {sorted(got)}")
+        _write(self.rec, self.case, traj, overlays, errors, self.state, self.with_3d)
+        if self.live.active:
+            self.rec.flush()  # send the segment now
+
+    def close(self) -> Path:
+        try:
+            _log_traces(self.rec, self.state)
+            self.rec.flush()
+            self.live.wait()
+        except BaseException:
+            self.abort()
+            raise
+        self.rec.disconnect()  # closes the file sink and writes the footer
+        self._file.close()  # renames the file into place
+        return self.path
+
+    def abort(self) -> None:
+        """Close the sinks and remove the partial file."""
+        try:
+            self.rec.disconnect()
+        finally:
+            error = DualspinError("recording aborted")
+            self._file.__exit__(DualspinError, error, None)
+
+    def __enter__(self) -> RecordingWriter:
+        return self
+
+    def __exit__(self, kind, exc, tb) -> None:
+        if kind is None:
+            self.close()
+        else:
+            self.abort()
 
 
 def write_recording(path, case: Case, traj: pd.DataFrame, overlays=None, errors=None,
                     properties=None, with_3d: bool = True,
-                    application_id: str = "dualspin") -> Path:
+                    application_id: str = "dualspin", live: Live | None = None,
+                    segment: int | None = None) -> Path:
     """Write one ``.rrd`` for a case (entities and timelines: see the module docstring).
 
     ``traj``: table of ``dualspin.model.integrate.simulate(..., attitude=True)`` (the quaternion
@@ -413,12 +610,12 @@ def write_recording(path, case: Case, traj: pd.DataFrame, overlays=None, errors=
     grid. ``errors``: the same form, logged under ``/error``; default overlay - numerical.
     ``properties``: name -> mapping of strings/numbers/number lists (integrator settings,
     code version, ...), stored as recording properties beside ``case`` and ``barred``.
+    ``live``: also stream to a viewer (:class:`Live`), ``segment`` rows at a time.
 
     Content is deterministic (same inputs -> same ``ChunkStore.summary()``, recording id a
     digest of the inputs). The file is written through :func:`dualspin.io.atomic_path`, so
     an interrupted run never leaves a partial ``.rrd``.
     """
-    path = Path(path)
     _check_table(traj, COLUMNS + (QUAT_COLUMNS if with_3d else ()), "traj")
     tau = traj["tau"].to_numpy(dtype=float)
     if len(tau) < 2 or not np.all(np.diff(tau) > 0):
@@ -429,21 +626,54 @@ def write_recording(path, case: Case, traj: pd.DataFrame, overlays=None, errors=
             c: df[c].to_numpy(dtype=float) - traj[c].to_numpy(dtype=float)
             for _, c, _ in BARRED_ENTITIES}}) for name, df in overlays.items()}
     errors = _check_solutions(errors, traj, "errors")
-    properties = _check_properties(properties)
-    if not isinstance(application_id, str) or not application_id:
-        raise ParameterError("application_id", "must be a non-empty string")
+    step = len(traj) if segment is None else segment
+    if isinstance(step, bool) or not isinstance(step, int) or step < 1:
+        raise ParameterError("segment", f"must be an integer >= 1, got {segment!r}")
+    with RecordingWriter(path, case, list(overlays), list(errors), with_3d=with_3d,
+                         with_pointing_error="pointing_deg" in traj.columns,
+                         properties=properties, live=live, application_id=application_id,
+                         recording_id=_recording_id(case, traj, overlays)) as w:
+        for i in range(0, len(traj), step):
+            rows = slice(i, i + step)
+            w.send(traj.iloc[rows], {k: v.iloc[rows] for k, v in overlays.items()},
+                   {k: v.iloc[rows] for k, v in errors.items()})
+    return Path(path)
 
-    with atomic_path(path) as tmp:
-        rec = rr.RecordingStream(application_id, recording_id=_recording_id(case, traj, overlays),
-                                 send_properties=False)
-        rec.save(tmp, default_blueprint=default_blueprint(
-            bool(errors), with_3d, "pointing_deg" in traj.columns))
-        try:
-            _write(rec, case, traj, overlays, errors, properties, with_3d)
-        finally:
-            rec.flush()
-            rec.disconnect()  # closes the file sink and writes the footer
-    return path
+
+def record_run(path, case: Case, t, integrator, *, variants=(), segment: int = 200,
+               live: Live | None = None, properties=None, boresight=(1.0, 0.0, 0.0),
+               recording_id: str | None = None) -> pd.DataFrame:
+    """Integrate ``case`` on the times ``t`` [s] in segments of ``segment`` samples and
+    record each segment as it is done (streamed live when ``live`` is given).
+
+    ``variants``: KBM variants overlaid (``kbm_<variant>``) with the unperturbed solution.
+    Returns the whole trajectory table (with pointing columns).
+    """
+    from dualspin import kbm
+    from dualspin.model.integrate import simulate_segments
+
+    sols = {f"kbm_{v}": kbm.solve_case(case, v) for v in variants}
+    names = [*sols, "unperturbed"] if sols else []
+    props = {"integrator": vars(integrator), **(properties or {})}
+    parts = []
+    with RecordingWriter(path, case, names, properties=props, live=live,
+                         with_pointing_error=True,
+                         recording_id=recording_id or _recording_id(
+                             case, pd.DataFrame({"t": np.asarray(t, float)}), {})) as w:
+        for seg in simulate_segments(case, t, integrator, segment):
+            seg = pointing.add_pointing_columns(seg, case, boresight=boresight)
+            tau = seg["tau"].to_numpy()
+            over = {}
+            for name, sol in sols.items():
+                over[name] = pd.DataFrame({"tau": tau, **{
+                    c: np.asarray(v) for c, v in sol.evaluate(tau).items()}})
+            if sols:
+                un = next(iter(sols.values())).unperturbed(tau)
+                over["unperturbed"] = pd.DataFrame({"tau": tau, **{
+                    c: np.asarray(v) for c, v in un.items()}})
+            w.send(seg, over)
+            parts.append(seg)
+    return pd.concat(parts, ignore_index=True)
 
 
 # -- reading ----------------------------------------------------------------------------
@@ -482,6 +712,11 @@ def read_properties(path) -> dict[str, dict]:
 
 
 # -- viewing ----------------------------------------------------------------------------
+def _headless() -> bool:
+    return sys.platform not in ("darwin", "win32") and not (
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
 RRD_MAGIC = b"RRF2"  # the first bytes of a recording file written by rerun-sdk 0.41
 
 
@@ -501,9 +736,7 @@ def view(path, key: str = "path") -> subprocess.Popen:
         raise ParameterError(key, f"cannot read {path}: {exc.strerror}") from None
     if head != RRD_MAGIC:
         raise ParameterError(key, f"{path} is not a Rerun recording (.rrd)")
-    headless = sys.platform not in ("darwin", "win32") and not (
-        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-    if headless:
+    if _headless():
         raise DualspinError(
             f"no display (DISPLAY and WAYLAND_DISPLAY are unset), so the native viewer "
             f"cannot open. Open {path} with rerun-sdk {rr.__version__}'s viewer on a machine "

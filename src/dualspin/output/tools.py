@@ -1,0 +1,123 @@
+"""Outputs of the design and map tools for one case (``dualspin design``, ``dualspin map``
+and the pipeline's design rule): tables, JSON, figures and the best design's recording."""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from pathlib import Path
+
+from dualspin import kbm
+from dualspin.analysis import design as design_mod
+from dualspin.analysis import sweep
+from dualspin.errors import ParameterError
+from dualspin.io import write_json, write_table
+from dualspin.model.integrate import Integrator, time_grid
+from dualspin.model.parameters import Case
+from dualspin.model.scaling import omega_z_prime
+
+log = logging.getLogger(__name__)
+
+#: size guards: closed-form grid points, full-equation trajectories x samples
+MAX_MAP_POINTS = 400 * 400
+MAX_NUMERICAL_WORK = 60_000 * 400  # trajectories x tau samples (about an hour on one core)
+
+
+MAP_FILES = ("kbm_map.parquet", "kbm_cut.parquet", "minimum.json", "fig3.pdf", "fig3.png",
+             "fig4.pdf", "fig4.png", "map.json")
+NUMERICAL_MAP_FILES = ("numerical_map.parquet", "fig_validity.pdf", "fig_validity.png")
+
+
+@dataclass(frozen=True)
+class DesignPaths:
+    """Where ``run_design`` writes: JSON, the closed-form grid table, figure, recording."""
+
+    json: Path
+    grid: Path
+    pdf: Path
+    png: Path
+    rrd: Path | None = None
+
+    @classmethod
+    def in_dir(cls, out_dir, name: str, rrd: bool = True) -> DesignPaths:
+        d = Path(out_dir)
+        return cls(d / f"{name}.json", d / f"{name}_grid.parquet", d / f"{name}.pdf",
+                   d / f"{name}.png", d / f"{name}_best.rrd" if rrd else None)
+
+
+def guard_grid(n1: int, n2: int, key: str) -> None:
+    """Refuse a closed-form grid above MAX_MAP_POINTS (before any work)."""
+    if n1 * n2 > MAX_MAP_POINTS:
+        raise ParameterError(key, f"{n1} x {n2} = {n1 * n2} grid points exceed the limit of "
+                             f"{MAX_MAP_POINTS}; choose a smaller resolution")
+
+
+def guard_numerical(points: int, samples: int, key: str) -> None:
+    """Refuse a full-equation workload above MAX_NUMERICAL_WORK (before any work)."""
+    if points * samples > MAX_NUMERICAL_WORK:
+        raise ParameterError(key, f"{points} trajectories x {samples} samples exceed the limit "
+                             f"of {MAX_NUMERICAL_WORK}; lower the resolution or the window")
+
+
+def run_design(case: Case, tip, spec: dict, variant: str, integrator: Integrator,
+               paths: DesignPaths, live=None, threads: int | None = None) -> dict:
+    """Search, confirm and write every output; the best design's recording spans the window."""
+    from dualspin.output import figures
+
+    result, grid = design_mod.design(case, tip, spec, variant, vars(integrator), threads)
+    write_table(grid, paths.grid, key="grid")
+    figures.fig_design(grid, result, paths.pdf, paths.png)
+    best = design_mod.best_case(case, tip, result)
+    result["recording"] = None
+    if paths.rrd is not None and best is not None:
+        from dualspin.output.recording import record_run
+
+        tau = time_grid(spec["tau_end"], spec["dtau"], key="design.tau_end")
+        b = result["best"]["rms_wx"]
+        record_run(paths.rrd, best, tau / omega_z_prime(best), integrator,
+                   variants=(variant,), live=live,
+                   properties={"design": {"k1": b["k1"], "k2": b["k2"],
+                                          "verdict": b["verdict"]}})
+        result["recording"] = {"path": paths.rrd.name, "k1": b["k1"], "k2": b["k2"]}
+    write_json(result, paths.json)
+    return result
+
+
+def run_map(case: Case, tip, k1: dict, k2: dict, cut_n: int, variant: str, out_dir,
+            numerical: dict | None = None, integrator: Integrator | None = None,
+            threads: int | None = None) -> dict:
+    """The KBM map (Fig 3), its k1 = 0 cut (Fig 4) and, with ``numerical`` ({n, tau_end,
+    dtau}), the full-equation validity map, for one case and tip family."""
+    from dualspin.output import figures
+
+    integrator = integrator or Integrator()
+    out = Path(out_dir)
+    shape = {"mass": tip.mass, "density": tip.density}
+    spec = {"k1": k1, "k2": k2, "shape_models": [tip.model], "variants": [variant], **shape,
+            "cut_k2": {"min": k2["min"], "max": k2["max"], "n": cut_n}}
+    map_df = sweep.map_chunk(case, spec, 1, 1)
+    write_table(map_df, out / "kbm_map.parquet", key="--out-dir")
+    cut_df = sweep.cut(case, {**spec, "variants": list(kbm.VARIANTS)})
+    minima = sweep.minima_table(case, cut_df, spec)
+    write_table(cut_df, out / "kbm_cut.parquet", key="--out-dir")
+    write_json(minima, out / "minimum.json")
+    info = {
+        "case": case.name,
+        "tip": {**shape, "model": tip.model},
+        "variant": variant,
+        "fig3": figures.fig3(map_df, tip.model, variant, out / "fig3.pdf", out / "fig3.png"),
+        "fig4": figures.fig4(cut_df, minima, tip.model, variant, out / "fig4.pdf",
+                             out / "fig4.png"),
+    }
+    if numerical is not None:
+        n = numerical["n"]
+        nspec = {"k1": {**k1, "n": n}, "k2": {**k2, "n": n}, "shape_model": tip.model,
+                 "tau_end": numerical["tau_end"], "dtau": numerical["dtau"]}
+        num = sweep.numerical_map_chunk(case, spec, nspec, integrator.rtol, integrator.atol,
+                                        1, 1, threads=threads)
+        write_table(num, out / "numerical_map.parquet", key="--out-dir")
+        info["fig_validity"] = figures.fig_validity(num, map_df, tip.model,
+                                                    out / "fig_validity.pdf",
+                                                    out / "fig_validity.png")
+    write_json(info, out / "map.json")
+    return info
