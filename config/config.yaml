@@ -55,6 +55,7 @@ epsilon_study:                              # order of accuracy (barred quantiti
 recording:                                  # Rerun recordings (results/rerun/*.rrd)
   dtau: 0.5                                 # sample step of the long-window recordings (a multiple
                                             # of paper_case.dtau): ~6 MB per 2000-tau case
+  connect: null                             # or rerun+http://HOST:PORT/proxy: also stream there
 pointing:
   boresight: [1.0, 0.0, 0.0]                # payload boresight in platform axes
   map_tau_end: 200.0                        # peak nutation over the (k1, k2) map, from the KBM series
@@ -88,3 +89,12 @@ maneuver:                                   # beyond the paper: rotor torque and
     spans: 1.0                              # run length in time constants
     samples: 1601
   resonance: {gammas: [1.3, 0.8], torques: [20.0, 50.0, 100.0, 200.0, 500.0, 1000.0, 2000.0], samples: 2001}
+
+design:                                     # the design tool on every validation case
+  k1: {min: -0.95, max: 0.95, n: 39}        # closed-form search grid (step 0.05)
+  k2: {min: -0.95, max: 0.95, n: 39}
+  cut_n: 381                                # the line k1 = 0 (step 0.005)
+  candidates: 3                             # minima per objective and search to confirm
+  tau_end: 200.0                            # window of the objectives and the confirmation
+  dtau: 0.5
+  variant: derived

@@ -58,3 +58,11 @@ maneuver:
     spans: 0.2
     samples: 201
   resonance: {gammas: [1.3, 0.8], torques: [100.0, 2000.0], samples: 501}
+design:
+  k1: {min: -0.9, max: 0.9, n: 7}
+  k2: {min: -0.9, max: 0.9, n: 7}
+  cut_n: 37
+  candidates: 1
+  tau_end: 20.0
+  dtau: 0.5
+  variant: derived

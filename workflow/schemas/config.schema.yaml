@@ -36,7 +36,7 @@ $defs:
     type: string
     enum: [box, ellipsoid, elliptic_cylinder, eq63_anchored]
 required: [case, validation_cases, integrator, derivation, sweep, numerical_map, validation,
-           paper_case, epsilon_study, pointing, figures, recording, maneuver]
+           paper_case, epsilon_study, pointing, figures, recording, maneuver, design]
 properties:
   case:
     description: >-
@@ -264,6 +264,12 @@ properties:
         description: sample step in tau of the recordings (a whole multiple of paper_case.dtau)
         type: number
         exclusiveMinimum: 0
+      connect:
+        description: >-
+          gRPC URL of a running Rerun viewer or server (rerun+http://HOST:PORT/proxy) that
+          the recording rules also stream to while they write; null: files only
+        type: [string, "null"]
+        default: null
   peer:
     type: object
     additionalProperties: false
@@ -301,6 +307,40 @@ properties:
         default: [1.0e-9, 1.0e-10, 1.0e-11, 1.0e-12, 1.0e-13]
       target: {type: number, exclusiveMinimum: 0, default: 1.0e-8,
                description: "rad/s, agreement target in the rates"}
+  design:
+    description: >-
+      The design tool run on every validation case: local minima of the closed-form
+      perturbation and peak nutation over the tip shape, confirmed with the full equations.
+      Cases given by tip inertias use sweep.mass, sweep.density and figures.shape_model.
+    type: object
+    additionalProperties: false
+    required: [k1, k2, cut_n, candidates, tau_end, dtau, variant]
+    properties:
+      k1: {$ref: "#/$defs/axis", description: closed-form search grid along k1}
+      k2: {$ref: "#/$defs/axis", description: closed-form search grid along k2}
+      cut_n:
+        description: samples of the line k1 = 0 searched for its own minima (Fig 4's line)
+        type: integer
+        minimum: 3
+      candidates:
+        description: >-
+          minima per objective and per search (grid, k1 = 0), best first, confirmed with
+          the full equations (25 runs each on the grid, 5 on the line)
+        type: integer
+        minimum: 1
+        maximum: 20
+      tau_end:
+        description: tau window of both objectives and of the full-equation confirmation
+        type: number
+        exclusiveMinimum: 0
+      dtau:
+        description: sample step of that window
+        type: number
+        exclusiveMinimum: 0
+      variant:
+        description: KBM variant searched
+        type: string
+        enum: [printed, derived, improved]
   figures:
     description: which map the paper's Figs 3-4 are drawn from
     type: object

@@ -1,0 +1,34 @@
+# The design tool on every validation case: local minima over the tip shape, confirmed.
+
+
+rule design:
+    input:
+        case=lambda w: VALIDATION_CASES[w.case],
+        verdict="results/validation/integrators_verdict.json",
+    output:
+        json="results/design/{case}.json",
+        grid="results/design/{case}_grid.parquet",
+        pdf="results/figures/design_{case}.pdf",
+        png="results/figures/design_{case}.png",
+        rrd="results/rerun/design/{case}_best.rrd",
+    log:
+        "logs/design/{case}.log",
+    benchmark:
+        "logs/benchmarks/design/{case}.tsv"
+    conda:
+        "../envs/pipeline.yaml"
+    threads: 2
+    resources:
+        mem_mb=2000,
+    params:
+        design=config["design"],
+        sweep=config["sweep"],
+        shape_model=config["figures"]["shape_model"],
+        integrator=config["integrator"],
+        connect=config["recording"].get("connect"),
+        code=PKG_DIGEST,
+    script:
+        "../scripts/design.py"
+
+
+ALL_OUTPUTS += expand("results/design/{case}.json", case=VALIDATION_CASES)
