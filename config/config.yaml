@@ -55,7 +55,7 @@ epsilon_study:                              # order of accuracy (barred quantiti
 recording:                                  # Rerun recordings (results/rerun/*.rrd)
   dtau: 0.5                                 # sample step of the long-window recordings (a multiple
                                             # of paper_case.dtau): ~6 MB per 2000-tau case
-  connect: null                             # or rerun+http://HOST:PORT/proxy: also stream there
+  connect: ""                               # or rerun+http://HOST:PORT/proxy: also stream there
 pointing:
   boresight: [1.0, 0.0, 0.0]                # payload boresight in platform axes
   map_tau_end: 200.0                        # peak nutation over the (k1, k2) map, from the KBM series

@@ -73,7 +73,7 @@ def test_simulate_streams_segments_to_a_server(server, tmp_path):
     url, saved = server
     out = tmp_path / "run.csv"
     assert main(["simulate", str(PAPER), "--t-end", "5", "--dt", "0.01", "--out", str(out),
-                 "--connect", url]) == 0
+                 "--rrd", str(tmp_path / "run.rrd"), "--connect", url]) == 0
     local = _rows(tmp_path / "run.rrd")
     assert sum(local) == 501 and len(local) == 3  # 200 + 200 + 101 samples, one per segment
     deadline = time.time() + 15
@@ -85,6 +85,20 @@ def test_simulate_streams_segments_to_a_server(server, tmp_path):
 
     traj = pd.read_csv(out)
     np.testing.assert_allclose(_values(saved), traj["wx_bar"], rtol=0, atol=1e-15)
+    paths = set(RrdReader(tmp_path / "run.rrd").stream().collect().schema().entity_paths())
+    assert {"/omega_bar/x/kbm_derived", "/omega_bar/x/unperturbed", "/world/spacecraft"} <= paths
+
+
+def test_stream_without_a_file(server, tmp_path):
+    url, saved = server
+    out = tmp_path / "run.parquet"
+    assert main(["simulate", str(PAPER), "--t-end", "2.5", "--dt", "0.01", "--out", str(out),
+                 "--no-kbm", "--connect", url]) == 0
+    deadline = time.time() + 15
+    while time.time() < deadline and not (saved.exists() and sum(_rows(saved)) == 251):
+        time.sleep(0.2)
+    assert _rows(saved) == [200, 51]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.parquet", "server.rrd"]
 
 
 def test_live_destinations_are_checked():
@@ -101,6 +115,6 @@ def test_spawn_without_display_is_one_line(monkeypatch, tmp_path, capsys):
     monkeypatch.setattr(recording, "_headless", lambda: True)
     assert main(["simulate", str(PAPER), "--t-end", "1", "--dt", "0.1", "--out",
                  str(tmp_path / "x.csv"), "--spawn"]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
+    err = [e for e in capsys.readouterr().err.splitlines() if "warning" not in e]
     assert len(err) == 1 and err[0].startswith("dualspin: error: --spawn:")
     assert not list(tmp_path.iterdir())

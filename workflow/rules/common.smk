@@ -133,7 +133,7 @@ wildcard_constraints:
 # The pipeline's stages by output directory (group targets in targets.smk).
 STAGE_DIRS = {
     "audit": ("results/derivation/",),
-    "maps": ("results/sweep/", "results/pointing/"),
+    "maps": ("results/sweep/", "results/pointing/", "results/design/"),
     "validation": ("results/validation/",),
     "figures": ("paper_figures/", "results/figures/"),
     "recordings": ("results/rerun/",),

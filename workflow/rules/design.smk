@@ -25,7 +25,7 @@ rule design:
         sweep=config["sweep"],
         shape_model=config["figures"]["shape_model"],
         integrator=config["integrator"],
-        connect=config["recording"].get("connect"),
+        connect=config["recording"].get("connect") or None,
         code=PKG_DIGEST,
     script:
         "../scripts/design.py"

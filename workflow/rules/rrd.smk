@@ -20,7 +20,7 @@ rule record_case:
     params:
         stride=RECORDING_STRIDE,
         integrator=config["integrator"],
-        connect=config["recording"].get("connect"),
+        connect=config["recording"].get("connect") or None,
         code=PKG_DIGEST,
     script:
         "../scripts/record_case.py"

@@ -267,9 +267,10 @@ properties:
       connect:
         description: >-
           gRPC URL of a running Rerun viewer or server (rerun+http://HOST:PORT/proxy) that
-          the recording rules also stream to while they write; null: files only
-        type: [string, "null"]
-        default: null
+          the recording rules also stream to while they write; empty: files only
+        type: string
+        pattern: "^$|^rerun\\+https?://[^/ ]+/proxy$"
+        default: ""
   peer:
     type: object
     additionalProperties: false

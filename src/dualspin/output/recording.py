@@ -466,6 +466,9 @@ class Live:
                                        or not 1 <= self.serve <= 65535):
             raise ParameterError("--serve", f"must be a port number in [1, 65535], got "
                                  f"{self.serve!r}")
+        if self.spawn and _headless():
+            raise ParameterError("--spawn", "no display (DISPLAY and WAYLAND_DISPLAY are "
+                                 "unset): use --serve PORT or --connect URL")
 
     @property
     def active(self) -> bool:
@@ -475,9 +478,6 @@ class Live:
         """The Rerun sinks (a spawned viewer is started here)."""
         out = []
         if self.spawn:
-            if _headless():
-                raise ParameterError("--spawn", "no display (DISPLAY and WAYLAND_DISPLAY are "
-                                     "unset): use --serve PORT or --connect URL")
             rr.spawn(port=SPAWN_PORT, connect=False)
             out.append(rr.GrpcSink(f"rerun+http://127.0.0.1:{SPAWN_PORT}/proxy"))
         if self.connect is not None:
