@@ -342,3 +342,18 @@ def test_maneuver_claims_and_figures(run):
         assert (run / f"results/figures/fig_{name}.png").stat().st_size > 10_000
     for study in ("spin_up", "energy_sink", "resonance"):
         assert (run / f"results/rerun/maneuver/{study}.rrd").stat().st_size > 1_000
+
+
+def test_design_outputs(run):
+    for case in ("paper_eq63", "far_box"):
+        res = json.loads((run / f"results/design/{case}.json").read_text(),
+                         parse_constant=lambda c: pytest.fail(f"non-strict JSON: {c}"))
+        assert res["case"] == case and set(res["minima"]) == {"rms_wx", "peak_nutation_deg"}
+        checked = [m for ms in res["minima"].values() for m in ms if "full_equations" in m]
+        assert checked and all(m["full_equations"]["verdict"] in
+                               ("confirmed", "refuted", "inconclusive") for m in checked)
+        assert (run / f"results/figures/design_{case}.png").stat().st_size > 5000
+        assert (run / f"results/rerun/design/{case}_best.rrd").stat().st_size > 0
+    paper = json.loads((run / "results/design/paper_eq63.json").read_text())
+    assert paper["tip"] == {"mass": 20.0, "density": 100.0, "model": "box"}
+    assert any(m["search"] == "k1=0" for m in paper["minima"]["rms_wx"])

@@ -390,8 +390,9 @@ def design(case: Case, tip: TipFamily, spec: dict, variant: str, integrator: dic
     """The design search of the module docstring: (result, closed-form grid table).
 
     ``spec``: k1, k2 ({min, max, n} axes), cut_n (samples of the k1 = 0 line), candidates
-    (minima per objective and search to confirm), tau_end and dtau (the window of both
-    objectives and of the full-equation check). ``integrator``: rtol, atol.
+    (minima per objective and search to confirm, unflagged ones first), tau_end and dtau
+    (the window of both objectives and of the full-equation check). ``integrator``: rtol,
+    atol.
     """
     from dualspin.analysis.sweep import axis
     from dualspin.model.integrate import time_grid
@@ -416,8 +417,12 @@ def design(case: Case, tip: TipFamily, spec: dict, variant: str, integrator: dic
             found += cut_minima(case, tip, cut_axis, obj, variant, tau)
         minima[obj] = found
         log.info("%s: %d local minima", obj, len(found))
+    def flagged(m):  # unflagged minima first, each group by closed-form value
+        return m["grid_edge"] or m["next_to_rejected"]
+
     chosen = [e for obj in OBJECTIVES for where in ("grid", "k1=0")
-              for e in [m for m in minima[obj] if m["search"] == where][:cand]]
+              for e in sorted([m for m in minima[obj] if m["search"] == where],
+                              key=flagged)[:cand]]
     confirm(case, tip, chosen, variant, tau, integrator["rtol"], integrator["atol"], threads)
     best = {obj: _best([m for m in minima[obj] if "full_equations" in m], obj)
             for obj in OBJECTIVES}

@@ -38,6 +38,12 @@ class DesignPaths:
     png: Path
     rrd: Path | None = None
 
+    def __post_init__(self):
+        for name in ("json", "grid", "pdf", "png", "rrd"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, Path(value))
+
     @classmethod
     def in_dir(cls, out_dir, name: str, rrd: bool = True) -> DesignPaths:
         d = Path(out_dir)
