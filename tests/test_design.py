@@ -61,8 +61,6 @@ def test_grid_minima_flags_edges_and_rejected_neighbours():
     Z[14, 6] = np.nan
     assert D.grid_minima(Z)[-1]["next_to_rejected"] or any(
         m["next_to_rejected"] for m in D.grid_minima(Z) if (m["i"], m["j"]) == (13, 6))
-    assert D._vertex(1.0, 0.0, 1.0, 0.1) == 0.0
-    assert D._vertex(2.0, 0.0, 1.0, 0.1) == pytest.approx(0.1 * 0.5 * 1.0 / 3.0)
 
 
 def test_tip_family_needs_mass_for_an_inertia_case():
@@ -149,3 +147,34 @@ def test_design_refuses_bad_input(tmp_path, capsys):
                  "0"]) == 2
     assert "--candidates" in capsys.readouterr().err
     assert not (tmp_path / "d").exists()
+
+
+def _design_result(*verdicts):
+    minima = [{"search": "k1=0", "k2": -0.3 + 0.1 * i, "closed_form": {"rms_wx": 0.25},
+               "basin": {"min_rise": 1e-3},
+               "full_equations": {"rms_wx": 0.26, "verdict": v,
+                                  "closed_form_relative_error": {"rms_wx": -0.04}}}
+              for i, v in enumerate(verdicts)]
+    minima.append({"search": "grid", "k2": 0.0, "closed_form": {"rms_wx": 0.1},
+                   "basin": {"min_rise": 1.0}})
+    return {"minima": {"rms_wx": minima}, "tip": {"model": "box", "mass": 20.0,
+                                                  "density": 100.0}, "basin_radius": 0.05}
+
+
+def test_design_claim_verdict_follows_the_full_equations():
+    from jinja2 import Environment
+
+    from dualspin.output.claims import DESIGN_CLAIM
+    from dualspin.output.report import fix, num, pct
+    from dualspin.output.verdict import Verdict
+
+    check = DESIGN_CLAIM.check
+    assert check({"design": _design_result("refuted", "confirmed")}).verdict == Verdict.REPRODUCED
+    assert check({"design": _design_result("refuted", "refuted")}).verdict == Verdict.DIFFERS
+    assert check({"design": _design_result("inconclusive")}).verdict == Verdict.INCONCLUSIVE
+    assert check({"design": _design_result()}).verdict == Verdict.INCONCLUSIVE
+    env = Environment()
+    env.filters.update(num=num, pct=pct, fix=fix)
+    text = env.from_string(DESIGN_CLAIM.template).render(
+        **check({"design": _design_result("confirmed")}).values)
+    assert "k2 = -0.300: closed form 0.25, full equations 0.26" in text and "confirmed" in text

@@ -18,6 +18,7 @@ rule report:
         comparison=f"results/validation/comparison_{CASE_NAME}_figure.parquet",
         fig_pointing="results/figures/fig_pointing.json",
         fig_validity="results/figures/fig_validity.json",
+        design=f"results/design/{CASE_NAME}.json",
         figures=expand("paper_figures/fig{n}.png", n=range(3, 9)),
         extra=expand(
             "results/figures/fig_{name}.png", name=("validity", "epsilon", "pointing")

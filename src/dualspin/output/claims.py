@@ -43,6 +43,7 @@ RESULTS = {  # name -> (rule, file): every result a claim or the report reads
     "maneuver_spin_up": ("maneuver_spin_up", "results/maneuver/spin_up.json"),
     "maneuver_energy_sink": ("maneuver_energy_sink", "results/maneuver/energy_sink.json"),
     "maneuver_resonance": ("maneuver_resonance", "results/maneuver/resonance.json"),
+    "design": ("design", "results/design/<case>.json"),
 }
 
 STATUS_VERDICT = {
@@ -520,6 +521,44 @@ def peer_claim(case: str) -> Claim:
 def peer_claims(results: Mapping) -> list[Claim]:
     """One claim per case compared with Basilisk (none when the peer check did not run)."""
     return [peer_claim(c) for c in results.get("peer", {})]
+def _design_check(results: Mapping) -> Outcome:
+    """The design tool's minima of the paper's measure on k1 = 0, as the full equations judge
+    them: reproduced when one is confirmed, differs when every checked one is refuted."""
+    d = results["design"]
+    on_cut = [m for m in d["minima"]["rms_wx"] if m["search"] == "k1=0" and "full_equations" in m]
+    rows = [{"k2": m["k2"], "closed_form": m["closed_form"]["rms_wx"],
+             "full_equations": m["full_equations"]["rms_wx"],
+             "error": m["full_equations"]["closed_form_relative_error"]["rms_wx"],
+             "rise": m["basin"]["min_rise"], "verdict": m["full_equations"]["verdict"]}
+            for m in on_cut]
+    words = {r["verdict"] for r in rows}
+    values = {"rows": rows, "tip": d["tip"], "radius": d["basin_radius"],
+              "confirmed": [r for r in rows if r["verdict"] == "confirmed"]}
+    if "confirmed" in words:
+        return Outcome(Verdict.REPRODUCED, values)
+    if words == {"refuted"}:
+        return Outcome(Verdict.DIFFERS, values)
+    return Outcome(Verdict.INCONCLUSIVE, values)
+
+
+DESIGN_CLAIM = Claim(
+    key="design",
+    statement="Conclusions: the closed form 'locates local minima of the perturbations in "
+    "parameter space'; here the local minima of the paper's measure along k1 = 0 found with "
+    "the closed form and checked with the full equations",
+    paper="local minima of the perturbation as design points",
+    reads=("design: minima.rms_wx (search k1=0: k2, closed_form, full_equations, basin)",),
+    tolerance="a minimum is confirmed when the full equations' least sample of a 5-point "
+    "stencil spanning ±0.05 in k2 is inside the stencil, refuted when it is on its border "
+    "(the full-equation measure is the same coefficients read off the integrated ω̄x)",
+    template=(
+        "{% for r in rows %}k2 = {{ r.k2 | fix(3) }}: closed form {{ r.closed_form | num }}, "
+        "full equations {{ r.full_equations | num }} ({{ r.error | pct }}), {{ r.verdict }}"
+        "{{ '; ' if not loop.last }}{% else %}no minimum on k1 = 0 was checked{% endfor %} "
+        "({{ tip.model }} tip, {{ tip.mass | num }} kg at {{ tip.density | num }} kg/m³)"
+    ),
+    check=_design_check,
+)
 
 
 MANEUVER_CLAIMS = (
@@ -596,4 +635,5 @@ def claims_for(results: Mapping) -> list[Claim]:
         FREQUENCY_CLAIM,
         POINTING_CLAIM,
         *(c for c in MANEUVER_CLAIMS if all(r in results for r in c.results_read)),
+        *((DESIGN_CLAIM,) if "design" in results else ()),
     ]
