@@ -20,6 +20,7 @@ rule design:
     threads: 2
     resources:
         mem_mb=2000,
+        runtime=15,
     params:
         design=config["design"],
         sweep=config["sweep"],
