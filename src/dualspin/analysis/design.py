@@ -51,7 +51,8 @@ OBJECTIVES = {
     "rms_wx": "RMS of the Omega_x coefficients (Eq 38)",
     "peak_nutation_deg": "peak nutation angle [deg]",
 }
-VERDICTS = ("confirmed", "refuted", "inconclusive")
+CONFIRMED, REFUTED, INCONCLUSIVE = "confirmed", "refuted", "inconclusive"
+VERDICTS = (CONFIRMED, REFUTED, INCONCLUSIVE)
 
 
 @dataclass(frozen=True)
@@ -343,10 +344,10 @@ def verdict(values: np.ndarray) -> tuple[str, tuple[int, ...]]:
     """
     v = np.asarray(values, float)
     if not np.all(np.isfinite(v)):
-        return "inconclusive", ()
+        return INCONCLUSIVE, ()
     at = np.unravel_index(int(np.argmin(v)), v.shape)
     inside = all(0 < a < s - 1 for a, s in zip(at, v.shape, strict=True))
-    return ("confirmed" if inside else "refuted"), tuple(int(a) for a in at)
+    return (CONFIRMED if inside else REFUTED), tuple(int(a) for a in at)
 
 
 def confirm(case, tip, entries: list[dict], variant, tau, rtol, atol, threads=None) -> None:
@@ -450,7 +451,7 @@ def _best(entries: list[dict], objective: str) -> dict | None:
     """The confirmed minimum with the least full-equation value (any confirmed-or-not if
     none is confirmed), by the full-equation value at its centre."""
     ok = [e for e in entries if np.isfinite(e["full_equations"][objective])]
-    conf = [e for e in ok if e["full_equations"]["verdict"] == "confirmed"]
+    conf = [e for e in ok if e["full_equations"]["verdict"] == CONFIRMED]
     pool = conf or ok
     if not pool:
         return None

@@ -19,6 +19,7 @@ import numpy as np
 
 from dualspin.analysis import curves, peer
 from dualspin.analysis import maneuver as mv
+from dualspin.analysis.design import CONFIRMED, REFUTED
 from dualspin.analysis.validation import VISUAL_FRACTION
 from dualspin.audit.status import Status
 from dualspin.output.verdict import Outcome, Verdict, worst
@@ -521,6 +522,8 @@ def peer_claim(case: str) -> Claim:
 def peer_claims(results: Mapping) -> list[Claim]:
     """One claim per case compared with Basilisk (none when the peer check did not run)."""
     return [peer_claim(c) for c in results.get("peer", {})]
+
+
 def _design_check(results: Mapping) -> Outcome:
     """The design tool's minima of the paper's measure on k1 = 0, as the full equations judge
     them: reproduced when one is confirmed, differs when every checked one is refuted."""
@@ -533,10 +536,10 @@ def _design_check(results: Mapping) -> Outcome:
             for m in on_cut]
     words = {r["verdict"] for r in rows}
     values = {"rows": rows, "tip": d["tip"], "radius": d["basin_radius"],
-              "confirmed": [r for r in rows if r["verdict"] == "confirmed"]}
-    if "confirmed" in words:
+              "design_points": [r for r in rows if r["verdict"] == CONFIRMED]}
+    if CONFIRMED in words:
         return Outcome(Verdict.REPRODUCED, values)
-    if words == {"refuted"}:
+    if words == {REFUTED}:
         return Outcome(Verdict.DIFFERS, values)
     return Outcome(Verdict.INCONCLUSIVE, values)
 
