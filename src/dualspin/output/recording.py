@@ -386,6 +386,12 @@ def _style(rec, entity: str, colour, name: str, width: float = 1.5) -> None:
     rec.log(entity, rr.SeriesLines(colors=[colour], names=[name], widths=[width]), static=True)
 
 
+def _series(rec, entity: str, index, values, colour, name: str, width: float = 1.5) -> None:
+    """A styled scalar series in one go (style and values)."""
+    _style(rec, entity, colour, name, width)
+    _scalars(rec, entity, index, values)
+
+
 def _header(rec, case, overlays, errors, properties, with_3d, with_pointing_error) -> None:
     """Everything static: name, properties, the about page, series styles, the 3-D scene."""
     rr.send_recording_name(case.name, recording=rec)
