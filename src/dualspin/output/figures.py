@@ -185,6 +185,15 @@ def _log_levels(vmin: float, vmax: float) -> np.ndarray:
     return np.logspace(lo, lo + decades, decades * per_decade + 1)
 
 
+def _contour_scale(zmin: float, zmax: float):
+    """(levels, norm) of a filled contour of a positive quantity: log decades when it spans
+    more than LOG_RANGE, else 20 linear bands."""
+    if zmax / zmin > LOG_RANGE:
+        levels = _log_levels(zmin, zmax)
+        return levels, LogNorm(levels[0], levels[-1])
+    return np.linspace(zmin, zmax, 21), Normalize(zmin, zmax)
+
+
 def _colorbar(fig: Figure, mappable, ax, label: str) -> None:
     """Colour bar beside ``ax``; a log scale gets ticks on whole decades."""
     log = isinstance(mappable.norm, LogNorm)
@@ -675,12 +684,7 @@ def fig_pointing(pc_df: pd.DataFrame, nut_df: pd.DataFrame, shape_model: str, va
     left.legend(loc="upper center", fontsize=6.5, ncol=3)
     left.set_title("(a) Eq 63 case", loc="left")
 
-    if zmax / zmin > LOG_RANGE:
-        levels = _log_levels(zmin, zmax)
-        norm = LogNorm(levels[0], levels[-1])
-    else:
-        levels = np.linspace(zmin, zmax, 21)
-        norm = Normalize(zmin, zmax)
+    levels, norm = _contour_scale(zmin, zmax)
     cf = right.contourf(K1, K2, Z, levels=levels, norm=norm, cmap="viridis", zorder=1)
     handles = [_flagged_handle()] if _shade_flagged(right, K1, K2, flagged) else []
     if has_gamma:
@@ -742,12 +746,7 @@ def fig_design(grid_df: pd.DataFrame, result: dict, out_pdf, out_png) -> dict:
         Z = np.where(g["flags"] == "", g[obj], np.nan)
         flagged = (g["flags"] != "") | ~np.isfinite(Z)
         zmin, zmax = _positive_range(Z, f"grid_df.{obj}")
-        if zmax / zmin > LOG_RANGE:
-            levels = _log_levels(zmin, zmax)
-            norm = LogNorm(levels[0], levels[-1])
-        else:
-            levels = np.linspace(zmin, zmax, 21)
-            norm = Normalize(zmin, zmax)
+        levels, norm = _contour_scale(zmin, zmax)
         cf = ax.contourf(K1, K2, Z, levels=levels, norm=norm, cmap="viridis", zorder=1)
         handles = [_flagged_handle("rejected")] if _shade_flagged(ax, K1, K2, flagged) else []
         handles += _resonance_curves(ax, K1, K2, g["gamma"], color=RESONANCE_COLOR_ON_DARK)
