@@ -439,7 +439,7 @@ def peer_section(cfg: dict, quick: bool) -> dict:
     p = eom.Params.of(case)
     ref = solve_ivp(eom.rhs, (0.0, t_end), y0, method="DOP853", t_eval=t, rtol=1e-13,
                     atol=1e-15, args=(p,)).y
-    rates = [0, 1, 2, 3, 5]
+    rates = peer.RATE_INDEX
 
     def scipy_run(rtol):
         return solve_ivp(eom.rhs, (0.0, t_end), y0, method="DOP853", t_eval=t, rtol=rtol,

@@ -31,11 +31,12 @@ import pandas as pd
 
 from dualspin.errors import DualspinError, ParameterError
 from dualspin.model import eom
+from dualspin.model.integrate import STATE_COLUMNS as STATE
 from dualspin.model.integrate import Integrator, integrate_state
 from dualspin.model.parameters import Case
 
-STATE = ("omega_x", "omega_y", "omega_z", "omega_s", "alpha", "alpha_dot")
 RATES = ("omega_x", "omega_y", "omega_z", "omega_s", "alpha_dot")
+RATE_INDEX = [STATE.index(c) for c in RATES]  # columns of RATES in a state array
 METHODS = ("RK4", "RKF78")
 HUB_MASS = 500.0  # kg; any positive value: with every mass centre at B it does not enter
 TIP_MASS = 20.0  # kg; likewise
@@ -204,7 +205,7 @@ def convergence(
 
 
 def _rates(states: np.ndarray) -> np.ndarray:
-    return states[:, [STATE.index(c) for c in RATES]]
+    return states[:, RATE_INDEX]
 
 
 def compare(case: Case, peer: PeerRun, integrator: Integrator) -> tuple[pd.DataFrame, dict]:
