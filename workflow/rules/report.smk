@@ -31,7 +31,12 @@ rule report:
         maneuver_resonance="results/maneuver/resonance.json",
         maneuver_figures=expand(
             "results/figures/fig_{name}.png",
-            name=("energy_momentum", "spinup_torque", "nutation_envelope", "resonance"),
+            name=(
+                "energy_momentum",
+                "spinup_torque",
+                "nutation_envelope",
+                "resonance",
+            ),
         ),
     output:
         md="results/report.md",
