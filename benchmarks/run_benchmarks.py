@@ -17,8 +17,9 @@ Sections (each a top-level key of the JSON):
 - ``numerical_map``: run time and memory of the full-equation map over (k1, k2) for
   21^2, 51^2, 101^2, 201^2 points (the ``numerical_map`` settings of config/config.yaml), and
   the largest map this machine completes in 10 minutes.
-- ``kbm``: the closed-form map (``dualspin.kbm``): points/s for coefficients + RMS, and for
-  evaluating the solution at 1000 tau values per point, against grid size.
+- ``kbm``: the closed-form map (``dualspin.kbm``): points/s for coefficients + RMS (the numpy
+  path and the fused loop) against grid size, the fused loop's compile time and SIMD width
+  (from its LLVM IR), and points/s for evaluating the solution at 1000 tau values per point.
 - ``peer``: the same trajectory (paper case, t in [0, peer.t_end], samples every
   ``peer.sample``) at the same accuracy (max rate error <= ``peer.target`` against DOP853 at
   rtol 1e-13) from Basilisk (RKF78 and RK4), ``solve_ivp`` and the batch fast path: each at
@@ -43,6 +44,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import resource
 import subprocess
 import sys
@@ -379,7 +381,7 @@ def kbm_section(sizes, eval_n: int, variant: str | None) -> dict:
         row = {"n": n, "points": n * n}
         for name, compiled in paths.items():
             coeffs_rms(bar, compiled)  # warm-up (and the one-off compile of the fused loop)
-            _, tm = timed(lambda bar=bar, c=compiled: coeffs_rms(bar, c), 5 if n < 201 else 3)
+            _, tm = timed(lambda bar=bar, c=compiled: coeffs_rms(bar, c), 7)
             _, peak = peak_traced(lambda bar=bar, c=compiled: coeffs_rms(bar, c))
             row[name] = {"points_per_s": n * n / tm["best_s"], "timing": tm,
                          "peak_traced_MiB": peak}
@@ -401,6 +403,7 @@ def kbm_section(sizes, eval_n: int, variant: str | None) -> dict:
     _, ev_t = timed(evaluate)
     _, ev_peak = peak_traced(evaluate_one_chunk)  # the peak is that of one chunk
     top = rows[-1]
+    loop = kbm_loop_compile(inputs(21), ini, variant) if kernel.numba is not None else None
     return {
         "what": f"kbm.map_rms(bar, init, {variant!r}) (coefficients + RMS, what the KBM map "
                 f"computes) over an n x n (k1, k2) grid, shape model {model}, one core: the "
@@ -410,11 +413,33 @@ def kbm_section(sizes, eval_n: int, variant: str | None) -> dict:
         "points_per_s": top["points_per_s"], "grid_n": top["n"], "sizes": rows,
         "numpy_points_per_s": top["numpy"]["points_per_s"],
         "fused_points_per_s": top["fused"]["points_per_s"] if "fused" in top else None,
+        "fused_loop": loop,
         "evaluate": {"grid_n": eval_n, "tau_values": len(tau),
                      "points_per_s": npts / ev_t["best_s"],
                      "samples_per_s": npts * len(tau) / ev_t["best_s"], "timing": ev_t,
                      "peak_traced_MiB": ev_peak, "chunk_points": 2000},
     }
+
+
+def kbm_loop_compile(bar, ini, variant: str) -> dict:
+    """Compile time of the fused loop without the disk cache (the map's argument types:
+    parameter arrays, scalar initial state) and the widest vector of doubles in its LLVM IR
+    (1: scalar code; 4: AVX2)."""
+    from dualspin.kbm import kernel
+
+    loop = numba.njit(error_model="numpy", nogil=True)(
+        kernel._loop_for(kbm.VARIANTS.index(variant)))
+    args = [np.ascontiguousarray(bar[k]).ravel() for k in kbm.PARAMETER_KEYS]
+    args += [float(ini[k]) for k in kbm.INITIAL_KEYS]
+    n = args[0].size
+    out = [np.empty(n) for _ in kernel.RMS_KEYS] + [np.empty(n, dtype=np.uint8)]
+    t0 = time.perf_counter()
+    loop(*args, kbm.MAX_FIRST_ORDER, *out)
+    compile_s = time.perf_counter() - t0
+    ir = loop.inspect_llvm(loop.signatures[0])
+    widths = [int(w) for w in re.findall(r"<(\d+) x double>", ir)]
+    return {"variant": variant, "compile_s": compile_s,
+            "simd_doubles": max(widths, default=1)}
 
 
 PEER_LADDERS = {  # coarse to fine: solve_ivp / batch rtol (atol = rtol/100), Basilisk settings

@@ -166,6 +166,7 @@ def _kernel_inputs():
     bar["C"][6] = 0.0
     bar["epsilon"][7], bar["Iy"][7] = 0.3, 5.0  # 1 - eps Iy < 0
     ini["alpha"][8] = ini["alpha_p"][8] = 0.0  # e = 0
+    bar["Ix"][9] = 1e300  # coefficients overflow to inf
     return bar, ini
 
 
@@ -183,6 +184,22 @@ def test_compiled_map_kernel_equals_the_numpy_path(variant):
         for k in r0:
             np.testing.assert_allclose(r1[k], r0[k], rtol=1e-12 if limit else 1e-8, err_msg=k)
             assert np.array_equal(np.isnan(r1[k]), f1 != 0)
+
+
+@pytest.mark.parametrize("variant", kbm.VARIANTS)
+def test_compiled_map_kernel_takes_scalars_as_broadcast_arrays(variant):
+    """Inputs of size 1 reach the loop as scalars: the same bits as the broadcast arrays."""
+    pytest.importorskip("numba")
+    bar, ini = _kernel_inputs()
+    scalar_ini = {k: v[20] for k, v in ini.items()}
+    scalar_bar = {**bar, "C": bar["C"][21], "epsilon": np.array([bar["epsilon"][22]])}
+    r1, f1 = kbm.map_rms(scalar_bar, scalar_ini, variant)
+    r0, f0 = kbm.map_rms({k: np.broadcast_to(v, bar["Ix"].shape) for k, v in scalar_bar.items()},
+                         {k: np.full(bar["Ix"].shape, v) for k, v in scalar_ini.items()},
+                         variant)
+    np.testing.assert_array_equal(f1, f0)
+    for k in r0:
+        np.testing.assert_array_equal(r1[k], r0[k], err_msg=k)
 
 
 def test_map_rms_shapes_and_fallback(monkeypatch):

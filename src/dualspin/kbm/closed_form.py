@@ -291,12 +291,13 @@ class KBMSolution:
             acc /= slots
             return np.sqrt(acc, out=acc)
 
-        return {
-            "rms_wx": root_mean_square([f"Omega_x{i}" for i in range(7)], 6),
-            "rms_wy": root_mean_square([f"Omega_y{i}" for i in range(7)], 6),
-            "rms_wz": root_mean_square([f"Omega_z{i}" for i in range(4)], 4),
-            "rms_alpha": root_mean_square(["A0", "A1", "A2"], 3),
-        }
+        with np.errstate(over="ignore"):  # squares beyond 1.8e308 give an inf RMS
+            return {
+                "rms_wx": root_mean_square([f"Omega_x{i}" for i in range(7)], 6),
+                "rms_wy": root_mean_square([f"Omega_y{i}" for i in range(7)], 6),
+                "rms_wz": root_mean_square([f"Omega_z{i}" for i in range(4)], 4),
+                "rms_alpha": root_mean_square(["A0", "A1", "A2"], 3),
+            }
 
 
 def first_order_ratio(sol: KBMSolution) -> np.ndarray:

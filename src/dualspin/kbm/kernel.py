@@ -2,8 +2,12 @@
 
 The same generated expressions as :func:`dualspin.kbm.solve` (:mod:`dualspin.kbm.generated`),
 compiled by numba for scalars and looped over the points, so no array temporaries are made.
-Without numba (it is an optional dependency) :func:`map_rms` runs the numpy path,
-``solve(...).rms()``, which gives the same numbers to round-off.
+The loop body has no branch: the singular cases of :data:`dualspin.kbm.REASONS` become bit
+flags and selects, the variant is a compile-time constant, and every tuple index is static,
+so LLVM vectorises the loop (four points per AVX2 instruction). Inputs of size 1 stay
+scalars. The values equal those of the numpy path, ``solve(...).rms()``, to round-off (numba
+evaluates x**3 as x*x*x, numpy calls pow); :func:`map_rms` runs that path without numba (an
+optional dependency).
 """
 
 from __future__ import annotations
@@ -25,116 +29,145 @@ from dualspin.kbm.closed_form import (
 
 try:
     import numba
+    from numba.extending import overload
 except ImportError:  # the core install has no numba: numpy path
     numba = None
 
 RMS_KEYS = ("rms_wx", "rms_wy", "rms_wz", "rms_alpha")
-# the generated functions _point calls (numba-compiled in place by _kernel)
+
+
+def _inline(f):
+    """f compiled by numba where it is first called from compiled code and inlined there
+    (``inline="always"``: LLVM optimises and vectorises across the calls); f without numba."""
+    if numba is None:
+        return f
+    return numba.njit(error_model="numpy", nogil=True, cache=True, inline="always")(f)
+
+
 initial, rates, printed, derived, characteristic = (
-    G.initial, G.rates, G.printed, G.derived, G.characteristic)
+    _inline(f) for f in (G.initial, G.rates, G.printed, G.derived, G.characteristic))
 
 
-def _unit(x, y, r):
-    """(cos, sin) of the angle of (x, y) with radius r; angle 0 where r = 0."""
-    if r == 0.0:
-        return 1.0, 0.0
-    return x / r, y / r
+def _at(x, i):
+    """x[i] for a 1-d array, x itself for a scalar (an input that is the same at every point)."""
+    return x[i] if np.ndim(x) else x
 
 
-def _point(Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, variant, max_first_order, out):
-    """One point: out[:4] = rms_wx, rms_wy, rms_wz, rms_alpha; returns the flags of
-    :data:`dualspin.kbm.REASONS` (the scalar form of ``closed_form._flags`` and the mask
-    of :func:`dualspin.kbm.first_order_ratio`)."""
+if numba is not None:
+    @overload(_at, inline="always")
+    def _at_array_or_scalar(x, i):
+        if isinstance(x, numba.types.Array):
+            return lambda x, i: x[i]
+        return lambda x, i: x
+
+
+@_inline
+def _max(x, y):
+    """max(x, y) as one maxpd; NaN is caught by the sums of squares in :func:`_point`."""
+    return x if x > y else y
+
+
+@_inline
+def _nanmax(x, y):
+    """np.maximum(x, y): NaN propagates."""
+    return x if (x >= y or x != x) else y
+
+
+@_inline
+def _abs_max(k):
+    """max |k| over the 21 coefficients of :data:`dualspin.kbm.generated.COEFFICIENTS`."""
+    x = _max(_max(_max(abs(k[0]), abs(k[1])), _max(abs(k[2]), abs(k[3]))),
+             _max(_max(abs(k[4]), abs(k[5])), abs(k[6])))
+    y = _max(_max(_max(abs(k[7]), abs(k[8])), _max(abs(k[9]), abs(k[10]))),
+             _max(_max(abs(k[11]), abs(k[12])), abs(k[13])))
+    z = _max(_max(abs(k[14]), abs(k[15])), _max(abs(k[16]), abs(k[17])))
+    a = _max(_max(abs(k[18]), abs(k[19])), abs(k[20]))
+    return _max(_max(x, y), _max(z, a))
+
+
+@_inline
+def _squares(k):
+    """Sums of squares of the coefficients of Omega_x (0-6), Omega_y (7-13), Omega_z (14-17)
+    and tilde-A (18-20), added in the order of ``KBMSolution.rms``."""
+    return (k[0] * k[0] + k[1] * k[1] + k[2] * k[2] + k[3] * k[3] + k[4] * k[4] + k[5] * k[5]
+            + k[6] * k[6],
+            k[7] * k[7] + k[8] * k[8] + k[9] * k[9] + k[10] * k[10] + k[11] * k[11]
+            + k[12] * k[12] + k[13] * k[13],
+            k[14] * k[14] + k[15] * k[15] + k[16] * k[16] + k[17] * k[17],
+            k[18] * k[18] + k[19] * k[19] + k[20] * k[20])
+
+
+@_inline
+def _point(variant, Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order):
+    """One point of variant ``VARIANTS[variant]``: rms_wx, rms_wy, rms_wz, rms_alpha and the
+    flags of :data:`dualspin.kbm.REASONS` (the scalar form of ``closed_form._flags`` and the
+    mask of :func:`dualspin.kbm.first_order_ratio`); the RMS values are NaN where flagged."""
     acx, asx, ecx, esx = initial(wx, wy, wz, al, alp, g, Iy)
     a = math.sqrt(acx * acx + asx * asx)
     e = math.sqrt(ecx * ecx + esx * esx)
-    cx, sx = _unit(acx, asx, a)
-    ca, sa = _unit(ecx, esx, e)
+    cx, sx = (1.0, 0.0) if a == 0.0 else (acx / a, asx / a)  # beta_x = 0 where a = 0
+    ca, sa = (1.0, 0.0) if e == 0.0 else (ecx / e, esx / e)
     b = wz
     f_x, f_y, xi1, psi1, xi1_e = rates(a, b, e, g, Ix, Iy, Iz, C)
-    flags = 0
-    if g == 0.0:
-        flags |= 1
-    if g - 1.0 == 0.0 or g + 1.0 == 0.0:
-        flags |= 2
-    if 3.0 * g - 1.0 == 0.0 or 3.0 * g + 1.0 == 0.0:
-        flags |= 4
-    if C == 0.0:
-        flags |= 8
-    if variant == 1:
-        nu_x, nu_a, kappa = 1.0 + eps * xi1, g + eps * psi1, psi1
-    elif variant == 2:
-        c4, c2, c0 = characteristic(Ix, Iy, Iz, C, g, eps, b)
-        disc = c2 * c2 - 4.0 * c4 * c0
-        big = (c2 + math.sqrt(disc)) / (2.0 * c4) if disc >= 0.0 else math.nan
-        small = c0 / (c4 * big)
-        if not (c4 > 0.0 and big > 0.0 and small > 0.0):
-            flags |= 32
-        if abs(g) < 1.0:
-            nu_x, nu_a = math.sqrt(big) + eps * xi1_e, math.sqrt(small)
-        else:
-            nu_x, nu_a = math.sqrt(small) + eps * xi1_e, math.sqrt(big)
-        if not 1.0 - eps * Iy > 0.0:
-            flags |= 64
-        kappa = (nu_a - g) / eps
-    if variant != 0 and nu_a == 0.0 and g != 0.0:
-        flags |= 16
-    if flags:
-        for j in range(4):
-            out[j] = math.nan
-        return flags
+    flags = (np.uint8(g == 0.0)
+             | np.uint8(g - 1.0 == 0.0 or g + 1.0 == 0.0) << 1
+             | np.uint8(3.0 * g - 1.0 == 0.0 or 3.0 * g + 1.0 == 0.0) << 2
+             | np.uint8(C == 0.0) << 3)
     if variant == 0:
         k = printed(cx, sx, ca, sa, a, b, e, g, Ix, Iy, Iz, C)
     else:
+        if variant == 1:
+            nu_x, nu_a, kappa = 1.0 + eps * xi1, g + eps * psi1, psi1
+        else:
+            c4, c2, c0 = characteristic(Ix, Iy, Iz, C, g, eps, b)
+            big = (c2 + math.sqrt(c2 * c2 - 4.0 * c4 * c0)) / (2.0 * c4)  # NaN if complex
+            small = c0 / (c4 * big)
+            flags |= np.uint8(not (c4 > 0.0 and big > 0.0 and small > 0.0)) << 5
+            flags |= np.uint8(not 1.0 - eps * Iy > 0.0) << 6
+            below = abs(g) < 1.0
+            nu_x = (math.sqrt(big) if below else math.sqrt(small)) + eps * xi1_e
+            nu_a = math.sqrt(small) if below else math.sqrt(big)
+            kappa = (nu_a - g) / eps
+        flags |= np.uint8(nu_a == 0.0 and g != 0.0) << 4
         k = derived(cx, sx, ca, sa, a, b, e, g, Ix, Iy, Iz, C, nu_x, nu_a, kappa)
-    top = 0.0
-    for v in k:
-        top = max(top, abs(v))
-    zeroth = max(a + abs(f_x), a + abs(f_y), abs(b), e)
-    num = eps * top
+    s_x, s_y, s_z, s_a = _squares(k)
+    total = s_x + s_y + s_z + s_a  # NaN iff a coefficient is NaN
+    num = eps * _abs_max(k)
+    zeroth = _nanmax(_nanmax(a + abs(f_x), a + abs(f_y)), _nanmax(abs(b), e))
     ratio = 0.0 if num == 0.0 else num / zeroth
-    if not ratio <= max_first_order:
-        for j in range(4):
-            out[j] = math.nan
-        return 128
-    sx_, sy_ = 0.0, 0.0
-    for j in range(7):
-        sx_ += k[j] * k[j]
-        sy_ += k[7 + j] * k[7 + j]
-    sz_ = k[14] * k[14] + k[15] * k[15] + k[16] * k[16] + k[17] * k[17]
-    sa_ = k[18] * k[18] + k[19] * k[19] + k[20] * k[20]
-    out[0] = math.sqrt(sx_ / 6.0)
-    out[1] = math.sqrt(sy_ / 6.0)
-    out[2] = math.sqrt(sz_ / 4.0)
-    out[3] = math.sqrt(sa_ / 3.0)
-    return 0
+    if not flags:
+        flags = np.uint8(total != total or not ratio <= max_first_order) << 7
+    if flags:
+        return math.nan, math.nan, math.nan, math.nan, flags
+    return (math.sqrt(s_x / 6.0), math.sqrt(s_y / 6.0), math.sqrt(s_z / 4.0),
+            math.sqrt(s_a / 3.0), flags)
 
 
-def _loop(Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, variant, max_first_order, rms, flags):
-    for i in range(Ix.shape[0]):
-        flags[i] = _point(Ix[i], Iy[i], Iz[i], C[i], g[i], eps[i], wx[i], wy[i], wz[i], al[i],
-                          alp[i], variant, max_first_order, rms[i])
+def _loop_for(variant):
+    """The loop over the points for one variant (a constant of the closure, so that LLVM
+    removes the other variants' branches)."""
+
+    def loop(Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order,
+             rms_wx, rms_wy, rms_wz, rms_alpha, flags):
+        for i in range(flags.shape[0]):
+            rms_wx[i], rms_wy[i], rms_wz[i], rms_alpha[i], flags[i] = _point(
+                variant, _at(Ix, i), _at(Iy, i), _at(Iz, i), _at(C, i), _at(g, i),
+                _at(eps, i), _at(wx, i), _at(wy, i), _at(wz, i), _at(al, i), _at(alp, i),
+                max_first_order)
+
+    return loop
 
 
-_compiled = None
+_compiled = {}
 
 
-def _kernel():
-    """The numba-compiled loop: compiled on first use, cached on disk by numba.
-
-    The per-point functions are inlined into the loop (numba's ``inline="always"``), so LLVM
-    optimises across them; results are bit-identical to calling them (~1.3x faster).
-    """
-    global _compiled, _point, _unit, initial, rates, printed, derived, characteristic
-    if _compiled is None:
-        jit = numba.njit(error_model="numpy", nogil=True, cache=True)
-        inline = numba.njit(error_model="numpy", nogil=True, cache=True, inline="always")
-        initial, rates, printed, derived, characteristic = (
-            inline(getattr(G, n)) for n in ("initial", "rates", "printed", "derived",
-                                            "characteristic"))
-        _unit, _point = inline(_unit), inline(_point)
-        _compiled = jit(_loop)
-    return _compiled
+def _kernel(variant: int):
+    """The numba-compiled loop of a variant: compiled on first use (per variant and per set
+    of scalar inputs), cached on disk by numba."""
+    if variant not in _compiled:
+        _compiled[variant] = numba.njit(error_model="numpy", nogil=True, cache=True)(
+            _loop_for(variant))
+    return _compiled[variant]
 
 
 def map_rms(bar, init, variant: str = "derived", max_first_order: float | None = MAX_FIRST_ORDER,
@@ -153,12 +186,13 @@ def map_rms(bar, init, variant: str = "derived", max_first_order: float | None =
         sol = solve(bar, init, variant, max_first_order)
         return {k: np.asarray(v) for k, v in sol.rms().items()}, np.asarray(sol.flags)
     p, s, shape = _inputs(bar, init, variant, max_first_order)
-    flat = [np.ascontiguousarray(np.broadcast_to(v, shape), dtype=float).ravel()
-            for v in (*(p[k] for k in PARAMETER_KEYS), *(s[k] for k in INITIAL_KEYS))]
-    n = flat[0].shape[0]
-    rms = np.empty((n, 4))
+    n = math.prod(shape)
+    # an input of size 1 is the same at every point: passed as a scalar, not broadcast
+    inputs = [v.item() if v.size == 1 else np.ascontiguousarray(np.broadcast_to(v, shape)).ravel()
+              for v in (*(p[k] for k in PARAMETER_KEYS), *(s[k] for k in INITIAL_KEYS))]
+    rms = np.empty((4, n))
     flags = np.empty(n, dtype=np.uint8)
     limit = math.inf if max_first_order is None else float(max_first_order)
-    _kernel()(*flat, VARIANTS.index(variant), limit, rms, flags)
-    return ({k: rms[:, j].reshape(shape) for j, k in enumerate(RMS_KEYS)},
+    _kernel(VARIANTS.index(variant))(*inputs, limit, *rms, flags)
+    return ({k: rms[j].reshape(shape) for j, k in enumerate(RMS_KEYS)},
             flags.reshape(shape))
