@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 from pathlib import Path
 
 import numpy as np
@@ -200,6 +201,21 @@ def test_compiled_map_kernel_takes_scalars_as_broadcast_arrays(variant):
     np.testing.assert_array_equal(f1, f0)
     for k in r0:
         np.testing.assert_array_equal(r1[k], r0[k], err_msg=k)
+
+
+@pytest.mark.parametrize("variant", kbm.VARIANTS)
+def test_compiled_map_loop_is_vectorised(variant):
+    """The loop body has no branch or dynamic tuple index left: LLVM emits vector code."""
+    numba = pytest.importorskip("numba")
+    from dualspin.kbm import kernel
+
+    loop = numba.njit(error_model="numpy")(kernel._loop_for(kbm.VARIANTS.index(variant)))
+    bar, ini = _kernel_inputs()
+    out = [np.empty(400) for _ in kernel.RMS_KEYS] + [np.empty(400, dtype=np.uint8)]
+    loop(*(bar[k] for k in kbm.PARAMETER_KEYS), *(ini[k][0] for k in kbm.INITIAL_KEYS), 0.5,
+         *out)
+    ir = loop.inspect_llvm(loop.signatures[0])
+    assert re.search(r"<[2-9] x double>", ir), "the map loop compiles to scalar code only"
 
 
 def test_map_rms_shapes_and_fallback(monkeypatch):
