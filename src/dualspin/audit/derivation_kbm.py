@@ -128,11 +128,11 @@ def _short_term(var: str) -> sp.Expr:
 
 
 def _ansatz(fx, fy, short: dict[str, sp.Expr]):
-    wx = a * _cos((1, 0)) + fx * _cos((0, 1)) + eps * short["x"]
-    wy = a * _sin((1, 0)) + fy * _sin((0, 1)) + eps * short["y"]
-    wz = b + eps * short["z"]
-    al = e * _cos((0, 1)) + eps * short["a"]
-    return wx, wy, wz, al
+    """Eqs 27-30 (:func:`dualspin.audit.paper_kbm.solution_form`) in exponential form:
+    (wx, wy, wz, alpha)."""
+    form = PK.solution_form(a, b, e, fx, fy, eps, short,
+                            lambda kind, h: _cos(h) if kind == "c" else _sin(h))
+    return form["wx"], form["wy"], form["wz"], form["alpha"]
 
 
 @lru_cache(maxsize=1)

@@ -4,6 +4,7 @@ The numeric closed form is not typed by hand: this module takes the printed coef
 (:func:`dualspin.audit.paper_kbm.printed_coefficients`), the re-derived ones
 (:func:`dualspin.audit.derivation_kbm.derived_coefficients`), the initial constants of
 Eqs 22-25 at tau = 0, the characteristic polynomial of the exact linearisation and the
+solution's form, Eqs 27-30 (:func:`dualspin.audit.paper_kbm.solution_form`) with the
 short-term forms of Eqs 38-41 (:data:`dualspin.audit.derivation_kbm.TERMS`), rewrites the
 trigonometric functions of beta_x, beta_a in their cosines and sines, eliminates common
 subexpressions and prints plain arithmetic (no function calls), which runs unchanged on
@@ -76,20 +77,30 @@ def _function(name: str, args, outputs: dict[str, sp.Expr], doc: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _short_term_function() -> str:
-    """Eqs 38-41 (+ Omega_x6, Omega_y6) at (xi, psi) and d tilde-A/d xi, d tilde-A/d psi."""
+def _solution_function() -> str:
+    """Eqs 27-30 with the short-term forms of Eqs 38-41 (+ Omega_x6, Omega_y6) at (xi, psi):
+    wx, wy, wz, alpha and d alpha/d tau = nu_x d alpha/d xi + nu_a d alpha/d psi."""
     xi, psi = PK.xi, PK.psi
     xi_c, xi_s = sp.symbols("cx_ sx_", real=True)
+    f_x, f_y, nu_x, nu_a = DK.F_X, DK.F_Y, DK.NU_X, DK.NU_A
     k = {n: sp.Symbol(n, real=True) for n in COEFFICIENTS}
-    forms = DK.short_term_expressions(k)
-    forms["dA_dxi"] = sp.diff(forms["a"], xi)
-    forms["dA_dpsi"] = sp.diff(forms["a"], psi)
     trig = {sp.cos(xi): xi_c, sp.sin(xi): xi_s, sp.cos(psi): cp, sp.sin(psi): spsi}
-    out = {{"x": "Omega_x", "y": "Omega_y", "z": "Omega_z", "a": "tilde_A"}.get(v, v):
-           sp.expand(sp.expand_trig(f)).xreplace(trig) for v, f in forms.items()}
-    return _function("short_term", (xi_c, xi_s, cp, spsi, *k.values()), out,
-                     "Eqs 38-41: Omega_x, Omega_y, Omega_z, tilde-A and d tilde-A/d xi, "
-                     "d tilde-A/d psi.")
+
+    def poly(f):  # a trigonometric polynomial in xi, psi -> in cos and sin of xi and psi
+        return sp.expand(sp.expand_trig(f)).xreplace(trig)
+
+    short = DK.short_term_expressions(k)
+    A = sp.Function("tilde_A")(xi, psi)  # differentiated before it is written out
+    form = PK.solution_form(PK.a, b, PK.e, f_x, f_y, eps,
+                            {"x": poly(short["x"]), "y": poly(short["y"]),
+                             "z": poly(short["z"]), "a": A})
+    form["alpha_p"] = nu_x * sp.diff(form["alpha"], xi) + nu_a * sp.diff(form["alpha"], psi)
+    fill = {A.diff(xi): poly(short["a"].diff(xi)), A.diff(psi): poly(short["a"].diff(psi))}
+    out = {n: f.subs(fill).subs(A, poly(short["a"])).xreplace(trig) for n, f in form.items()}
+    return _function("solution", (xi_c, xi_s, cp, spsi, PK.a, b, PK.e, f_x, f_y, eps, nu_x,
+                                  nu_a, *k.values()), out,
+                     "Eqs 27-30 with Eqs 38-41: wx, wy, wz, alpha and alpha_p = d alpha/d tau "
+                     "(phase rates nu_x, nu_a).")
 
 
 def generate() -> str:
@@ -128,7 +139,7 @@ def generate() -> str:
         "characteristic", (Ix, Iy, Iz, C, gamma, eps, b),
         {"c4": _plain(c4), "c2": _plain(c2), "c0": _plain(c0)},
         "c4, c2, c0 of the exact linearisation about the rigid spin: c4 s^4 + c2 s^2 + c0."))
-    parts.append(_short_term_function())
+    parts.append(_solution_function())
     return "\n\n".join(parts)
 
 

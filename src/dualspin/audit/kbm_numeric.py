@@ -18,18 +18,14 @@ def _solution_functions(sol, i):
     c = {k: float(np.ravel(v)[i]) for k, v in sol.constants.items()}
     k = {n: float(np.ravel(v)[i]) for n, v in sol.coefficients.items()}
     x, p = PK.xi, PK.psi
-    ep = c["epsilon"]
-    st = DK.short_term_expressions(k)
-    wx = c["a"] * sp.cos(x) + c["f_x"] * sp.cos(p) + ep * st["x"]
-    wy = c["a"] * sp.sin(x) + c["f_y"] * sp.sin(p) + ep * st["y"]
-    wz = c["b"] + ep * st["z"]
-    al = c["e"] * sp.cos(p) + ep * st["a"]
+    form = PK.solution_form(c["a"], c["b"], c["e"], c["f_x"], c["f_y"], c["epsilon"],
+                            DK.short_term_expressions(k))
     nx, na = c["nu_precession"], c["nu_torsion"]
 
     def ddtau(f):
         return nx * sp.diff(f, x) + na * sp.diff(f, p)
 
-    return wx, wy, wz, al, ddtau
+    return form["wx"], form["wy"], form["wz"], form["alpha"], ddtau
 
 
 def solution_residual(sol, n_points: int = 200, seed: int = 0) -> np.ndarray:

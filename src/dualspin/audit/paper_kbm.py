@@ -99,16 +99,37 @@ OCR_FIXES = [
 ]
 
 
+def trig(kind: str, h: tuple[int, int], phases: tuple = (xi, psi)) -> sp.Expr:
+    """cos (``kind`` 'c') or sin ('s') of m xi + n psi, h = (m, n), at ``phases`` (xi, psi)."""
+    arg = h[0] * phases[0] + h[1] * phases[1]
+    return sp.cos(arg) if kind == "c" else sp.sin(arg)
+
+
+def solution_form(a, b, e, f_x, f_y, eps, short: dict, trig=trig) -> dict[str, sp.Expr]:
+    """Eqs 27-30, the one definition of the solution's form:
+
+        omega_x = a cos xi + f_x cos psi + eps Omega_x,  omega_y = a sin xi + f_y sin psi
+        + eps Omega_y,  omega_z = b + eps Omega_z,  alpha = e cos psi + eps tilde-A,
+
+    (Eqs 22-25 at eps = 0), with the short-term variations ``short`` under the keys x, y, z,
+    a (Omega_x, Omega_y, Omega_z, tilde-A) and ``trig(kind, (m, n))`` the cos / sin of
+    m xi + n psi (:func:`trig`; the derivation passes its exponential form).
+    """
+    return {
+        "wx": a * trig("c", (1, 0)) + f_x * trig("c", (0, 1)) + eps * short["x"],
+        "wy": a * trig("s", (1, 0)) + f_y * trig("s", (0, 1)) + eps * short["y"],
+        "wz": b + eps * short["z"],
+        "alpha": e * trig("c", (0, 1)) + eps * short["a"],
+    }
+
+
 def unperturbed() -> dict[str, sp.Expr]:
     """Eqs 22-25: the unperturbed (rigid, axisymmetric) solution, functions of ``tau``."""
-    fx, fy = eq26()["f_x"], eq26()["f_y"]
-    x, p = tau + beta_x, gamma * tau + beta_a
-    return {
-        "wx": a * sp.cos(x) + fx * sp.cos(p),
-        "wy": a * sp.sin(x) + fy * sp.sin(p),
-        "wz": b,
-        "alpha": e * sp.cos(p),
-    }
+    def at_tau(kind, h):
+        return trig(kind, h, (tau + beta_x, gamma * tau + beta_a))
+
+    f = eq26()
+    return solution_form(a, b, e, f["f_x"], f["f_y"], 0, dict.fromkeys("xyza", 0), at_tau)
 
 
 def eq26() -> dict[str, sp.Expr]:
@@ -121,15 +142,9 @@ def eq26() -> dict[str, sp.Expr]:
 
 def ansatz() -> dict[str, sp.Expr]:
     """Eqs 27-30 with the short-term variations of Eqs 38-41 (coefficient symbols)."""
-    fx, fy = eq26()["f_x"], eq26()["f_y"]
-    eps = epsilon
-    st = short_term_forms()
-    return {
-        "wx": a * sp.cos(xi) + fx * sp.cos(psi) + eps * st["wx"],
-        "wy": a * sp.sin(xi) + fy * sp.sin(psi) + eps * st["wy"],
-        "wz": b + eps * st["wz"],
-        "alpha": e * sp.cos(psi) + eps * st["alpha"],
-    }
+    f = eq26()
+    return solution_form(a, b, e, f["f_x"], f["f_y"], epsilon,
+                         {v: short_term(v) for v in "xyza"})
 
 
 def long_term() -> dict[str, sp.Expr]:
@@ -164,13 +179,8 @@ def short_term(var: str, terms: dict = SHORT_TERMS, coeffs: dict | None = None,
     """The short-term variation ``var`` (x, y, z, a) of ``terms`` (Eqs 38-41) with the
     coefficients ``coeffs`` (default: the coefficient symbols) at the phases (xi, psi)."""
     coeffs = COEFFICIENT_SYMBOLS if coeffs is None else coeffs
-    x, p = phases
-    out = sp.Integer(0)
-    for name, (v, kind, (m, n)) in terms.items():
-        if v == var:
-            arg = m * x + n * p
-            out += coeffs[name] * (sp.cos(arg) if kind == "c" else sp.sin(arg))
-    return out
+    return sp.Add(*(coeffs[name] * trig(kind, h, phases)
+                    for name, (v, kind, h) in terms.items() if v == var))
 
 
 def short_term_forms() -> dict[str, sp.Expr]:

@@ -243,34 +243,26 @@ class KBMSolution:
         (= d alpha_bar/d tau, differentiated analytically); shape S + tau.shape."""
         xi, psi, ex = self._phases(tau)
         c = self.constants
-        eps = c["epsilon"][ex]
-        a, e, b = c["a"][ex], c["e"][ex], c["b"][ex]
-        cx, sx, cp, sp = np.cos(xi), np.sin(xi), np.cos(psi), np.sin(psi)
-        om_x, om_y, om_z, at, dat_dxi, dat_dpsi = G.short_term(
-            cx, sx, cp, sp, *(self.coefficients[n][ex] for n in COEFFICIENT_NAMES))
-        dat = c["nu_precession"][ex] * dat_dxi + c["nu_torsion"][ex] * dat_dpsi
-        return {
-            "wx_bar": a * cx + c["f_x"][ex] * cp + eps * om_x,
-            "wy_bar": a * sx + c["f_y"][ex] * sp + eps * om_y,
-            "wz_bar": b + eps * om_z,
-            "alpha_bar": e * cp + eps * at,
-            "alpha_p_bar": -e * c["nu_torsion"][ex] * sp + eps * dat,
-        }
+        wx, wy, wz, al, alp = G.solution(
+            np.cos(xi), np.sin(xi), np.cos(psi), np.sin(psi),
+            *(c[n][ex] for n in ("a", "b", "e", "f_x", "f_y", "epsilon", "nu_precession",
+                                 "nu_torsion")),
+            *(self.coefficients[n][ex] for n in COEFFICIENT_NAMES))
+        return {"wx_bar": wx, "wy_bar": wy, "wz_bar": wz, "alpha_bar": al, "alpha_p_bar": alp}
 
     def unperturbed(self, tau) -> dict[str, np.ndarray]:
-        """Eqs 22-25 (xi = tau + beta_x, psi = gamma tau + beta_a), same keys as evaluate."""
+        """Eqs 22-25 (xi = tau + beta_x, psi = gamma tau + beta_a), same keys as evaluate:
+        the form of Eqs 27-30 at eps = 0 with the rates 1, gamma."""
         c = self.constants
-        xi, psi, ex = self._phases(tau, (np.ones_like(c["gamma"]), c["gamma"]))
-        e, g = c["e"][ex], c["gamma"][ex]
+        g = c["gamma"]
+        xi, psi, ex = self._phases(tau, (np.ones_like(g), g))
         nan = np.where(self.mask, np.nan, 1.0)[ex]
-        sp = np.sin(psi)
-        return {
-            "wx_bar": (c["a"][ex] * np.cos(xi) + c["f_x"][ex] * np.cos(psi)) * nan,
-            "wy_bar": (c["a"][ex] * np.sin(xi) + c["f_y"][ex] * sp) * nan,
-            "wz_bar": c["b"][ex] * nan * np.ones_like(psi),
-            "alpha_bar": e * np.cos(psi) * nan,
-            "alpha_p_bar": -e * g * sp * nan,
-        }
+        values = G.solution(
+            np.cos(xi), np.sin(xi), np.cos(psi), np.sin(psi),
+            *(c[n][ex] for n in ("a", "b", "e", "f_x", "f_y")), 0.0, 1.0, g[ex],
+            *(0.0 for _ in COEFFICIENT_NAMES))
+        return {k: v * nan * np.ones_like(xi) for k, v in zip(
+            ("wx_bar", "wy_bar", "wz_bar", "alpha_bar", "alpha_p_bar"), values, strict=True)}
 
     def rms(self) -> dict[str, np.ndarray]:
         """The paper's perturbation measure: RMS of the short-term coefficients.

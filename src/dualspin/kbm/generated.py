@@ -374,8 +374,8 @@ def characteristic(Ix, Iy, Iz, C, gamma, eps, b):
     )
 
 
-def short_term(cx_, sx_, cp, sp, Omega_x0, Omega_x1, Omega_x2, Omega_x3, Omega_x4, Omega_x5, Omega_x6, Omega_y0, Omega_y1, Omega_y2, Omega_y3, Omega_y4, Omega_y5, Omega_y6, Omega_z0, Omega_z1, Omega_z2, Omega_z3, A0, A1, A2):
-    """Eqs 38-41: Omega_x, Omega_y, Omega_z, tilde-A and d tilde-A/d xi, d tilde-A/d psi."""
+def solution(cx_, sx_, cp, sp, a, b, e, f_x, f_y, eps, nu_x, nu_a, Omega_x0, Omega_x1, Omega_x2, Omega_x3, Omega_x4, Omega_x5, Omega_x6, Omega_y0, Omega_y1, Omega_y2, Omega_y3, Omega_y4, Omega_y5, Omega_y6, Omega_z0, Omega_z1, Omega_z2, Omega_z3, A0, A1, A2):
+    """Eqs 27-30 with Eqs 38-41: wx, wy, wz, alpha and alpha_p = d alpha/d tau (phase rates nu_x, nu_a)."""
     t0 = Omega_x4*cx_
     t1 = Omega_x5*cx_
     t2 = sp*sx_
@@ -386,10 +386,9 @@ def short_term(cx_, sx_, cp, sp, Omega_x0, Omega_x1, Omega_x2, Omega_x3, Omega_x
     t7 = cp*cx_
     t8 = 2*sp*t7
     return (
-        Omega_x0*sx_ + Omega_x1*cx_ + Omega_x2*cp + 4*Omega_x3*cp**3 - 3*Omega_x3*cp - Omega_x4*t3 + Omega_x5*t3 + Omega_x6*sp + t0*t4 - t0 + t1*t4 - t1,  # Omega_x
-        Omega_y0*cx_ + Omega_y1*sx_ + Omega_y2*sp - 4*Omega_y3*sp**3 + 3*Omega_y3*sp + Omega_y4*t8 - Omega_y5*t8 + Omega_y6*cp + t4*t5 + t4*t6 - t5 - t6,  # Omega_y
-        Omega_z0 + Omega_z1*t4 - Omega_z1 + Omega_z2*t2 + Omega_z2*t7 - Omega_z3*t2 + Omega_z3*t7,  # Omega_z
-        A0*cp + A1*sp + A2*cx_,  # tilde_A
-        -A2*sx_,  # dA_dxi
-        -A0*sp + A1*cp,  # dA_dpsi
+        a*cx_ + cp*f_x + eps*(Omega_x0*sx_ + Omega_x1*cx_ + Omega_x2*cp + 4*Omega_x3*cp**3 - 3*Omega_x3*cp - Omega_x4*t3 + Omega_x5*t3 + Omega_x6*sp + t0*t4 - t0 + t1*t4 - t1),  # wx
+        a*sx_ + eps*(Omega_y0*cx_ + Omega_y1*sx_ + Omega_y2*sp - 4*Omega_y3*sp**3 + 3*Omega_y3*sp + Omega_y4*t8 - Omega_y5*t8 + Omega_y6*cp + t4*t5 + t4*t6 - t5 - t6) + f_y*sp,  # wy
+        b + eps*(Omega_z0 + Omega_z1*t4 - Omega_z1 + Omega_z2*t2 + Omega_z2*t7 - Omega_z3*t2 + Omega_z3*t7),  # wz
+        cp*e + eps*(A0*cp + A1*sp + A2*cx_),  # alpha
+        -A2*eps*nu_x*sx_ - nu_a*(e*sp - eps*(-A0*sp + A1*cp)),  # alpha_p
     )
