@@ -539,7 +539,8 @@ def slow_flow_section(cfg: dict, quick: bool) -> dict:
 
 
 def snakemake_section() -> dict:
-    """Latest run's wall time (.snakemake/log) and the slowest rules (benchmark: TSVs)."""
+    """Latest run's wall time (.snakemake/log) and the slowest rules (the rules' benchmark:
+    TSVs under logs/benchmarks/)."""
     out: dict = {}
     logs = sorted((ROOT / ".snakemake" / "log").glob("*.snakemake.log"),
                   key=lambda p: p.stat().st_mtime)
@@ -557,7 +558,7 @@ def snakemake_section() -> dict:
         out["wall_s"] = None
         out["note"] = "no .snakemake/log yet: run `python3 bootstrap.py reproduce` first"
     frames = []
-    bench = ROOT / "benchmarks"
+    bench = ROOT / "logs" / "benchmarks"
     for tsv in sorted(bench.glob("**/*.tsv")):
         rel = tsv.relative_to(bench)
         df = pd.read_csv(tsv, sep="\t")
@@ -583,7 +584,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="results/bench/bench.json")
     ap.add_argument("--quick", action="store_true", help="smoke run (~30 s): small sizes")
     ap.add_argument("--kbm-variant", default=None, help="KBM variant (default: figures.variant)")
-    ap.add_argument("--only", choices=("kbm",), default=None,
+    ap.add_argument("--only", choices=("kbm", "snakemake"), default=None,
                     help="re-measure one section and update it in an existing --out file")
     args = ap.parse_args(argv)
     cfg = config()
@@ -594,8 +595,8 @@ def main(argv=None) -> int:
                 args.kbm_variant)
     if args.only:
         bench = json.loads(out.read_text(encoding="utf-8"))
-        bench["kbm"] = kbm_section(*kbm_args)
-        bench["kbm"]["machine"] = {**machine(), "load_average_end": list(os.getloadavg())}
+        bench[args.only] = kbm_section(*kbm_args) if args.only == "kbm" else snakemake_section()
+        bench[args.only]["machine"] = {**machine(), "load_average_end": list(os.getloadavg())}
     else:
         bench = {"machine": machine(), "quick": args.quick}
         bench["jit"] = jit(cold=not args.quick)

@@ -294,6 +294,8 @@ def test_rms_definition():
     np.testing.assert_allclose(r["rms_wx"], x, rtol=1e-14)
     np.testing.assert_allclose(r["rms_wz"], z, rtol=1e-14)
     np.testing.assert_allclose(r["rms_alpha"], a, rtol=1e-14)
+    one = kbm.solve({n: v[2] for n, v in bar.items()}, {n: v[2] for n, v in ini.items()}).rms()
+    assert np.shape(one["rms_wx"]) == () and one["rms_wx"] == r["rms_wx"][2]
 
 
 # -- masks and errors ---------------------------------------------------------------------

@@ -277,7 +277,7 @@ class KBMSolution:
         tmp = np.empty(self.shape)
 
         def root_mean_square(names, slots):
-            acc = np.square(k[names[0]])
+            acc = np.square(k[names[0]], out=np.empty(self.shape))  # an array at shape ()
             for n in names[1:]:
                 acc += np.square(k[n], out=tmp)
             acc /= slots
