@@ -315,6 +315,22 @@ def test_validation_rule_fails_on_a_broken_integration(tmp_path):
     assert "ValidationFailed: integrator validation failed" in log
 
 
+def test_a_failing_import_in_a_script_reaches_the_rule_log(tmp_path):
+    """An exception raised while a script's own imports run is logged once in the rule log."""
+    wd = _copy_workflow(tmp_path)
+    script = wd / "workflow/scripts/tip_inertia.py"
+    text = script.read_text()
+    script.write_text(text.replace("from _common import script_log\n",
+                                   "from _common import script_log\n\nimport no_such_module\n"))
+    target = "results/derivation/tip_inertia.json"
+    res = smk(wd, target, check=False)
+    assert res.returncode != 0
+    log = (wd / "logs/tip_inertia.log").read_text()
+    assert log.count("Traceback (most recent call last)") == 1
+    assert "ModuleNotFoundError: No module named 'no_such_module'" in log
+    assert not (wd / target).exists()
+
+
 def test_loose_integrator_settings_fail_the_gate(tmp_path):
     """config.integrator.rtol 1e-4: the settings every later rule uses fail the validation."""
     wd = _copy_workflow(tmp_path)
