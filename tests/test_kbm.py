@@ -187,10 +187,11 @@ def test_compiled_map_kernel_equals_the_numpy_path(variant):
             assert np.array_equal(np.isnan(r1[k]), f1 != 0)
 
 
-@pytest.mark.parametrize("variant", kbm.VARIANTS)
-def test_compiled_map_kernel_takes_scalars_as_broadcast_arrays(variant):
-    """Inputs of size 1 reach the loop as scalars: the same bits as the broadcast arrays."""
+def test_compiled_map_kernel_takes_scalars_as_broadcast_arrays():
+    """Inputs of size 1 reach the loop as scalars: the same bits as the broadcast arrays (the
+    scalar-or-array access is the same for every variant; improved reads the most inputs)."""
     pytest.importorskip("numba")
+    variant = "improved"
     bar, ini = _kernel_inputs()
     scalar_ini = {k: v[20] for k, v in ini.items()}
     scalar_bar = {**bar, "C": bar["C"][21], "epsilon": np.array([bar["epsilon"][22]])}

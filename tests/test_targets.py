@@ -13,7 +13,9 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def planned_rules(target: str) -> set[str]:
-    cmd = [sys.executable, "-m", "snakemake", target, "-n", "--quiet", "rules", "--cores", "1"]
+    # --forceall: every job the target needs, whatever results/ already holds
+    cmd = [sys.executable, "-m", "snakemake", target, "-n", "--forceall", "--quiet", "rules",
+           "--cores", "1"]
     cmd += ["--workflow-profile", "none", "--directory", str(REPO)]
     res = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
     assert res.returncode == 0, res.stderr[-3000:]
