@@ -94,7 +94,9 @@ def _reached(src, function):
                 keep.append(defs[name])
                 todo.append(defs[name])
     keep.sort(key=lambda n: n.lineno)
-    return "\n".join(ast.get_source_segment(src, n) for n in keep)
+    # whole lines of each kept node (ast.get_source_segment re-splits the source per call)
+    lines = src.splitlines(keepends=True)
+    return "".join("".join(lines[n.lineno - 1 : n.end_lineno]) for n in keep)
 
 
 def code_digest(figure=None):
