@@ -34,6 +34,11 @@ except ImportError:  # the core install has no numba: numpy path
     numba = None
 
 RMS_KEYS = ("rms_wx", "rms_wy", "rms_wz", "rms_alpha")
+#: the variable of each coefficient in generated order, as _abs_max and _squares index them
+LAYOUT = "x" * 7 + "y" * 7 + "z" * 4 + "a" * 3
+if "".join(G.TERMS[n][0] for n in G.COEFFICIENTS) != LAYOUT:
+    raise ImportError("dualspin.kbm.generated orders its coefficients differently from "
+                      "dualspin.kbm.kernel.LAYOUT")
 
 
 def _inline(f):
