@@ -429,12 +429,8 @@ def kbm_loop_compile(bar, ini, variant: str) -> dict:
 
     loop = numba.njit(error_model="numpy", nogil=True)(
         kernel._loop_for(kbm.VARIANTS.index(variant)))
-    args = [np.ascontiguousarray(bar[k]).ravel() for k in kbm.PARAMETER_KEYS]
-    args += [float(ini[k]) for k in kbm.INITIAL_KEYS]
-    n = args[0].size
-    out = [np.empty(n) for _ in kernel.RMS_KEYS] + [np.empty(n, dtype=np.uint8)]
     t0 = time.perf_counter()
-    loop(*args, kbm.MAX_FIRST_ORDER, *out)
+    kernel._run(loop, bar, ini, variant, kbm.MAX_FIRST_ORDER)
     compile_s = time.perf_counter() - t0
     ir = loop.inspect_llvm(loop.signatures[0])
     widths = [int(w) for w in re.findall(r"<(\d+) x double>", ir)]

@@ -212,9 +212,7 @@ def test_compiled_map_loop_is_vectorised(variant):
 
     loop = numba.njit(error_model="numpy")(kernel._loop_for(kbm.VARIANTS.index(variant)))
     bar, ini = _kernel_inputs()
-    out = [np.empty(400) for _ in kernel.RMS_KEYS] + [np.empty(400, dtype=np.uint8)]
-    loop(*(bar[k] for k in kbm.PARAMETER_KEYS), *(ini[k][0] for k in kbm.INITIAL_KEYS), 0.5,
-         *out)
+    kernel._run(loop, bar, {k: v[0] for k, v in ini.items()}, variant, kbm.MAX_FIRST_ORDER)
     ir = loop.inspect_llvm(loop.signatures[0])
     assert re.search(r"<[2-9] x double>", ir), "the map loop compiles to scalar code only"
 

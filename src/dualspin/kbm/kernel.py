@@ -190,6 +190,11 @@ def map_rms(bar, init, variant: str = "derived", max_first_order: float | None =
     if not compiled:
         sol = solve(bar, init, variant, max_first_order)
         return {k: np.asarray(v) for k, v in sol.rms().items()}, np.asarray(sol.flags)
+    return _run(_kernel(VARIANTS.index(variant)), bar, init, variant, max_first_order)
+
+
+def _run(loop, bar, init, variant, max_first_order):
+    """Checked inputs through a compiled loop of :func:`_loop_for`: (rms dict, flags)."""
     p, s, shape = _inputs(bar, init, variant, max_first_order)
     n = math.prod(shape)
     # an input of size 1 is the same at every point: passed as a scalar, not broadcast
@@ -198,6 +203,6 @@ def map_rms(bar, init, variant: str = "derived", max_first_order: float | None =
     rms = np.empty((4, n))
     flags = np.empty(n, dtype=np.uint8)
     limit = math.inf if max_first_order is None else float(max_first_order)
-    _kernel(VARIANTS.index(variant))(*inputs, limit, *rms, flags)
+    loop(*inputs, limit, *rms, flags)
     return ({k: rms[j].reshape(shape) for j, k in enumerate(RMS_KEYS)},
             flags.reshape(shape))
