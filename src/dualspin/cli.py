@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 import dualspin
-from dualspin.errors import DualspinError, ParameterError, SingularParameterError
+from dualspin.errors import DualspinError, KBMRefusal, ParameterError, ResonanceRefusal
 from dualspin.io import TABLE_SUFFIXES, atomic_paths, check_output_path, save_table
 
 if TYPE_CHECKING:  # scipy and pandas are imported after the flags are checked
@@ -157,57 +157,22 @@ def _load(args) -> Case:
 
 def _kbm_solution(case: Case, variant: str, allow_near_resonance: bool = False,
                   skip_flag: str | None = None):
-    """The KBM solution of a case, or a one-line refusal naming the case key (and the flag
-    ``skip_flag`` that does without it, if the command has one)."""
+    """The KBM solution of a case; the library's refusal (naming the case key) with the
+    flags that act on it (and ``skip_flag``, which does without it, if the command has one)."""
     from dualspin import kbm
 
     hint = (f"; pass {skip_flag} to record without the KBM overlays" if skip_flag
             else "; integrate the case with 'dualspin simulate' instead")
-    assumptions = (  # case key, value, unit, what the closed form assumes
-        ("rotor_torque", case.rotor_torque, "N m", "a free rotor (T~ = 0 in Eq 10)"),
-        ("spacecraft.c_y", case.c_y, "N m s/rad", "an undamped beam (c_y = 0 in Eq 11)"),
-    )
-    for key, value, unit, assumed in assumptions:
-        if value != 0.0:
-            raise ParameterError(
-                key, f"is {value:g} {unit}, but the KBM solution assumes {assumed}{hint}")
     try:
-        return kbm.solve_case(case, variant, max_first_order=_limit(allow_near_resonance))
-    except SingularParameterError as exc:
-        raise ParameterError("spacecraft.K_y", f"{_resonance(case, variant, exc)}{hint}"
-                             ) from None
+        return kbm.solve_case(case, variant, allow_near_resonance=allow_near_resonance)
+    except KBMRefusal as exc:
+        raise ParameterError(exc.key, f"{exc.reason}{_opt_in_hint(exc)}{hint}") from None
 
 
-def _limit(allow_near_resonance: bool) -> float | None:
-    """``max_first_order`` of :func:`dualspin.kbm.solve` for --allow-near-resonance."""
-    from dualspin import kbm
-
-    return None if allow_near_resonance else kbm.MAX_FIRST_ORDER
-
-
-def _resonance(case: Case, variant: str, exc: SingularParameterError) -> str:
-    """Why the closed form refuses a case: gamma, the band of gamma around it where
-    :func:`dualspin.kbm.first_order_ratio` exceeds its limit, and what to do."""
-    from dualspin import kbm
-    from dualspin.model.scaling import barred, barred_initial
-
-    bar = barred(case)
-    grid = bar.gamma * np.exp(np.linspace(-1.0, 1.0, 2001))  # gamma / 2.7 .. 2.7 gamma
-    params = {**{k: getattr(bar, k) for k in kbm.PARAMETER_KEYS}, "gamma": grid}
-    ratio = kbm.first_order_ratio(kbm.solve(params, barred_initial(case), variant, None))
-    inside = ~(ratio <= kbm.MAX_FIRST_ORDER)  # NaN (exactly singular) is inside
-    lo = hi = len(grid) // 2
-    while lo > 0 and inside[lo - 1]:
-        lo -= 1
-    while hi < len(grid) - 1 and inside[hi + 1]:
-        hi += 1
-    text = f"{exc}; K_y sets gamma"
-    if hi > lo:
-        text += (f"; the first-order terms are not small (first_order_ratio > "
-                 f"{kbm.MAX_FIRST_ORDER:g}) for {grid[lo]:.4g} < gamma < {grid[hi]:.4g}")
-    if "near_singular" in str(exc):
-        text += "; --allow-near-resonance evaluates it anyway"
-    return text
+def _opt_in_hint(exc: KBMRefusal) -> str:
+    """The flag of the library's opt-in keyword, if the command line has one."""
+    return ("; --allow-near-resonance evaluates it anyway"
+            if exc.opt_in == "allow_near_resonance" else "")
 
 
 def _summary(paths, rows: int, seconds: float, extra: str = "") -> None:
@@ -356,7 +321,8 @@ def _record(path: Path, case: Case, df: pd.DataFrame, integ, with_kbm: bool,
 
     traj, overlays = df, None
     if with_kbm:
-        traj, overlays = recording_inputs(compare(case, df, _limit(allow_near_resonance)))
+        traj, overlays = recording_inputs(
+            compare(case, df, allow_near_resonance=allow_near_resonance))
     write_recording(path, case, traj, overlays, properties={"integrator": vars(integ)})
 
 
@@ -414,9 +380,9 @@ def _resonance_warnings(case: Case) -> list[str]:
     out = []
     for variant in kbm.VARIANTS:
         try:
-            kbm.solve_case(case, variant)
-        except SingularParameterError as exc:
-            out.append(f"{_resonance(case, variant, exc)} (checked for 'dualspin kbm')")
+            kbm.solve_case(case, variant, allow_unmodelled=True)
+        except ResonanceRefusal as exc:
+            out.append(f"{exc.reason}{_opt_in_hint(exc)} (checked for 'dualspin kbm')")
     return out
 
 

@@ -44,3 +44,26 @@ def missing_extra(exc: ModuleNotFoundError, extra: str) -> MissingExtraError:
 
 class ValidationFailed(DualspinError):
     """A numerical check (convergence, invariant drift, agreement) failed its bound."""
+
+
+class KBMRefusal(ParameterError):
+    """The KBM closed form does not describe this case; ``key`` names the case key.
+
+    ``opt_in`` is the keyword of :func:`dualspin.kbm.solve_case` that evaluates it anyway
+    (knowing what it then means), or None when nothing does (an exact singularity).
+    """
+
+    def __init__(self, key: str, reason: str, opt_in: str | None = None):
+        self.opt_in = opt_in
+        super().__init__(key, reason)
+
+
+class ResonanceRefusal(KBMRefusal, SingularParameterError):
+    """The closed form is singular or near-singular at this case (a resonance, a zero
+    denominator, first-order terms not small). ``band``: the interval (gamma_lo, gamma_hi)
+    of gamma around the case's gamma where it is refused, or None."""
+
+    def __init__(self, key: str, reason: str, opt_in: str | None = None,
+                 band: tuple[float, float] | None = None):
+        self.band = band
+        super().__init__(key, reason, opt_in)

@@ -38,7 +38,7 @@ import pandas as pd
 from scipy.optimize import least_squares
 
 from dualspin import kbm
-from dualspin.errors import ParameterError
+from dualspin.errors import KBMRefusal, ParameterError
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import barred, barred_initial, omega_z_prime
 from dualspin.model.shapes import MODEL_NAMES, tip_inertia
@@ -400,6 +400,8 @@ def design(case: Case, tip: TipFamily, spec: dict, variant: str, integrator: dic
 
     if variant not in kbm.VARIANTS:
         raise ParameterError("--variant", f"must be one of {kbm.VARIANTS}, got {variant!r}")
+    for key, reason in kbm.unmodelled(case):  # the objectives are the closed form's
+        raise KBMRefusal(key, reason)
     k1_axis = axis(spec["k1"], "design.k1")
     k2_axis = axis(spec["k2"], "design.k2")
     n_cut = spec["cut_n"]

@@ -226,12 +226,11 @@ def comparison_table(
     return compare(case, add_pointing_columns(num, case, boresight=boresight))
 
 
-def compare(
-    case: Case, num: pd.DataFrame, max_first_order: float | None = kbm.MAX_FIRST_ORDER
-) -> pd.DataFrame:
+def compare(case: Case, num: pd.DataFrame, allow_near_resonance: bool = False) -> pd.DataFrame:
     """The comparison table of a numerical trajectory (``simulate(..., attitude=True)`` with
     pointing columns): KBM (every variant) and unperturbed solutions on its tau grid
-    (``max_first_order`` as in :func:`dualspin.kbm.solve`)."""
+    (``allow_near_resonance`` as in :func:`dualspin.kbm.solve_case`, which refuses what the
+    closed form does not model)."""
     from dualspin.analysis.pointing import nutation_from_barred, rigid_nutation_angle
 
     tau = num.tau.to_numpy()
@@ -239,7 +238,7 @@ def compare(
     for v in BARRED_COLUMNS:
         out[f"{v}_numerical"] = num[v].to_numpy()
     for variant in kbm.VARIANTS:
-        sol = kbm.solve_case(case, variant, max_first_order)
+        sol = kbm.solve_case(case, variant, allow_near_resonance=allow_near_resonance)
         ev = sol.evaluate(tau)
         for v in BARRED_COLUMNS:
             out[f"{v}_{variant}"] = np.asarray(ev[v])

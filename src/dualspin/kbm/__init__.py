@@ -12,9 +12,9 @@ from dualspin.kbm.closed_form import (
     linear_frequencies,
     reason_text,
     solve,
-    solve_case,
 )
 from dualspin.kbm.kernel import map_rms
+from dualspin.kbm.validity import resonance_band, solve_case, unmodelled
 
 __all__ = [
     "COEFFICIENT_NAMES",
@@ -28,6 +28,8 @@ __all__ = [
     "linear_frequencies",
     "map_rms",
     "reason_text",
+    "resonance_band",
     "solve",
     "solve_case",
+    "unmodelled",
 ]

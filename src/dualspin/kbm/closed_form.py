@@ -50,10 +50,9 @@ from functools import reduce
 
 import numpy as np
 
-from dualspin.errors import ParameterError, SingularParameterError, is_number
+from dualspin.errors import ParameterError, is_number
 from dualspin.kbm import generated as G
-from dualspin.model.parameters import Case
-from dualspin.model.scaling import Barred, BarredInitial, barred, barred_initial
+from dualspin.model.scaling import Barred, BarredInitial
 
 VARIANTS = ("printed", "derived", "improved")
 PARAMETER_KEYS = ("Ix", "Iy", "Iz", "C", "gamma", "epsilon")
@@ -321,6 +320,12 @@ def solve(bar, init, variant: str = "derived",
     a mapping wx, wy, wz, alpha, alpha_p (barred initial state, alpha_p = d alpha/d tau).
     Singular points are masked (NaN values, ``reason`` set), never raised.
 
+    What it does not check: the barred parameters and states carry neither a rotor torque
+    nor beam damping, so this array-level solve always returns the free-rotor (T~ = 0 in
+    Eq 10), undamped (c_y = 0 in Eq 11) solution; and it masks, it does not refuse. For a
+    dimensional case use :func:`dualspin.kbm.solve_case`, which refuses what the closed
+    form does not model (:mod:`dualspin.kbm.validity`).
+
     ``max_first_order``: points where :func:`first_order_ratio` exceeds it are masked too
     (reason "near_singular"); None masks only the exact zeros of the denominators. The
     default 0.5: a first-order expansion is only useful while its first-order terms are
@@ -387,14 +392,3 @@ def _solve(p, s, variant, shape, max_first_order) -> KBMSolution:
             dct[n] = np.asarray(v) if np.shape(v) == shape else np.broadcast_to(v, shape)
     params = {n: np.broadcast_to(v, shape) for n, v in p.items()}
     return KBMSolution(variant, constants, coefficients, mask, flags, params)
-
-
-def solve_case(case: Case, variant: str = "derived",
-               max_first_order: float | None = MAX_FIRST_ORDER) -> KBMSolution:
-    """:func:`solve` for one dimensional case (scalar); raises SingularParameterError."""
-    sol = solve(barred(case), barred_initial(case), variant, max_first_order)
-    if bool(sol.mask):
-        raise SingularParameterError(
-            f"KBM solution ({variant}) of case {case.name!r} is singular: {sol.reason[()]} "
-            f"(gamma = {barred(case).gamma:.12g})")
-    return sol
