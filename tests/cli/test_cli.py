@@ -18,7 +18,7 @@ import yaml
 from dualspin import DualspinError, kbm, load_case
 from dualspin.cli import main
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 PAPER = REPO / "config/cases/paper_eq63.yaml"
 
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def planned_rules(target: str) -> set[str]:
@@ -30,6 +30,7 @@ def planned_rules(target: str) -> set[str]:
         ("figures", {"fig3", "fig4", "fig5_8", "fig_validity"}, {"report", "record_case"}),
     ],
 )
+@pytest.mark.slow  # builds the DAG (dry runs)
 def test_stage_target_plans_its_stage(target, inside, outside):
     rules = planned_rules(target)
     assert target in rules and inside <= rules and not outside & rules

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import yaml
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
 CORE = {"numpy", "scipy", "pandas", "pyarrow", "pyyaml", "tqdm"}
 HEAVY = ("snakemake", "sympy", "matplotlib", "numba", "rerun", "markdown")

@@ -11,7 +11,7 @@ from dualspin.analysis import pointing as pt
 from dualspin.model.integrate import Integrator, simulate
 from dualspin.model.scaling import barred_initial, to_barred
 
-CASES = Path(__file__).resolve().parents[1] / "config" / "cases"
+CASES = Path(__file__).resolve().parents[2] / "config" / "cases"
 TIGHT = Integrator(rtol=1e-11, atol=1e-13)
 
 

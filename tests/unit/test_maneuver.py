@@ -12,7 +12,7 @@ import pytest
 from dualspin import load_case
 from dualspin.analysis import maneuver as mv
 
-PAPER = Path(__file__).parents[1] / "config" / "cases" / "paper_eq63.yaml"
+PAPER = Path(__file__).parents[2] / "config" / "cases" / "paper_eq63.yaml"
 THETA = math.radians(0.3)
 
 

@@ -17,7 +17,7 @@ from dualspin.model.parameters import Case
 from dualspin.model.scaling import barred, barred_initial, case_from_barred, from_barred, to_barred
 from dualspin.model.shapes import SHAPE_MODELS, shape_k, tip_inertia
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 PAPER = REPO / "config/cases/paper_eq63.yaml"
 TIGHT = Integrator("DOP853", 1e-12, 1e-14)
 

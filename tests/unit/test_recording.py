@@ -14,7 +14,7 @@ from dualspin.model.integrate import simulate_tau
 from dualspin.model.scaling import barred
 from dualspin.output import recording as rec
 
-CASES = Path(__file__).resolve().parents[1] / "config" / "cases"
+CASES = Path(__file__).resolve().parents[2] / "config" / "cases"
 BARRED = ["wx_bar", "wy_bar", "wz_bar", "alpha_bar"]
 PATHS = ["omega_bar/x", "omega_bar/y", "omega_bar/z", "alpha_bar"]
 PROPS = {"integrator": {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12},

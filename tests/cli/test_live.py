@@ -18,7 +18,7 @@ from dualspin.cli import main
 from dualspin.errors import ParameterError
 from dualspin.output.recording import Live
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 PAPER = REPO / "config/cases/paper_eq63.yaml"
 ENTITY = "/omega_bar/x/numerical"
 

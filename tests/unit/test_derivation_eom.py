@@ -12,7 +12,7 @@ from dualspin.audit import paper as P
 from dualspin.model import eom
 from dualspin.model.parameters import load_case
 
-CASE = Path(__file__).resolve().parents[1] / "config" / "cases" / "paper_eq63.yaml"
+CASE = Path(__file__).resolve().parents[2] / "config" / "cases" / "paper_eq63.yaml"
 
 
 def _random_samples(n=20, seed=1993):

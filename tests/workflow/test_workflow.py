@@ -21,6 +21,8 @@ import yaml
 from workflow_run import copy_workflow as _copy_workflow
 from workflow_run import smk
 
+pytestmark = pytest.mark.slow  # runs the DAG
+
 
 @pytest.fixture(scope="module")
 def run(workflow_run):

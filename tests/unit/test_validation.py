@@ -19,7 +19,7 @@ from dualspin.analysis.validation import (
 from dualspin.errors import ValidationFailed
 from dualspin.model.integrate import Integrator
 
-PAPER = Path(__file__).resolve().parents[1] / "config/cases/paper_eq63.yaml"
+PAPER = Path(__file__).resolve().parents[2] / "config/cases/paper_eq63.yaml"
 
 
 @pytest.fixture(scope="module")

@@ -19,7 +19,7 @@ from hypothesis import strategies as st  # noqa: E402
 
 from dualspin.cli import main  # noqa: E402
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 VALID = yaml.safe_load((REPO / "config/cases/paper_eq63.yaml").read_text())
 SHAPE = {"k1": 0.0, "k2": -0.25, "mass": 20.0, "density": 100.0, "model": "box"}
 LEAVES = [("spacecraft", k) for k in VALID["spacecraft"]] + [

@@ -9,7 +9,7 @@ import yaml
 
 from dualspin import configdoc
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 SCHEMA = yaml.safe_load((REPO / configdoc.SCHEMA).read_text())
 
 

@@ -15,7 +15,7 @@ from dualspin.cli import main
 from dualspin.model.integrate import time_grid
 from dualspin.model.scaling import barred, barred_initial
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 PAPER = REPO / "config/cases/paper_eq63.yaml"
 BOOM = REPO / "config/cases/stiff_boom.yaml"
 
@@ -81,6 +81,7 @@ def paper_design(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow  # numba compile (maps, batch integrator)
 def test_design_paper_case_minimum_on_k1_0_confirmed(paper_design):
     text = (paper_design / "design.json").read_text()
     res = json.loads(text, parse_constant=lambda c: pytest.fail(f"non-strict JSON: {c}"))
@@ -99,6 +100,7 @@ def test_design_paper_case_minimum_on_k1_0_confirmed(paper_design):
     assert res["best"]["rms_wx"]["verdict"] in D.VERDICTS
 
 
+@pytest.mark.slow  # numba compile (maps, batch integrator)
 def test_design_recording_holds_the_best_design(paper_design):
     from dualspin.output.recording import read_properties, read_scalar_series
 
@@ -109,6 +111,7 @@ def test_design_recording_holds_the_best_design(paper_design):
     assert tau[-1] == pytest.approx(60.0)
 
 
+@pytest.mark.slow  # numba compile (maps, batch integrator)
 def test_map_writes_figures_and_tables(tmp_path):
     out = tmp_path / "map"
     args = ["map", str(BOOM), "--out-dir", str(out), "--n", "7", "--cut-n", "41",

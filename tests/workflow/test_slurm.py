@@ -90,6 +90,7 @@ def slurm_run(tmp_path_factory):
     return wd, log
 
 
+@pytest.mark.slow  # a SLURM run and a local DAG run
 def test_every_job_ran_as_its_own_slurm_job(slurm_run):
     wd, log = slurm_run
     submitted = SUBMITTED.findall(log)
@@ -174,6 +175,7 @@ def _outputs(wd: Path) -> set[str]:
     return {r for r in rel if not r.startswith(CHUNK_DIRS)}
 
 
+@pytest.mark.slow  # a SLURM run and a local DAG run
 def test_outputs_equal_the_local_run(slurm_run, workflow_run):
     wd, _ = slurm_run
     names = _outputs(workflow_run)
@@ -210,6 +212,7 @@ def test_comparison_helpers_see_differences():
     assert _mask_timing_cells(html.format(1, 0.2)) != _mask_timing_cells(html.format(2, 0.2))
 
 
+@pytest.mark.slow  # a SLURM run and a local DAG run
 def test_jobs_write_only_declared_files(slurm_run):
     """Outside Snakemake's state, every file the jobs left is a declared output, log, benchmark."""
     wd, _ = slurm_run

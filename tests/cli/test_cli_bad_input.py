@@ -15,7 +15,7 @@ import yaml
 
 from dualspin.cli import main
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 DATA = REPO / "tests/data"
 PAPER = REPO / "config/cases/paper_eq63.yaml"
 COMMANDS = {  # subcommand -> arguments after the case file (short, so a valid case is fast)

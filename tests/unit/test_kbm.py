@@ -20,7 +20,7 @@ from dualspin.model.integrate import simulate_tau
 from dualspin.model.parameters import load_case
 from dualspin.model.scaling import barred, barred_initial, case_from_barred
 
-CASE = Path(__file__).resolve().parents[1] / "config" / "cases" / "paper_eq63.yaml"
+CASE = Path(__file__).resolve().parents[2] / "config" / "cases" / "paper_eq63.yaml"
 VARS = ("wx_bar", "wy_bar", "wz_bar", "alpha_bar")
 
 
@@ -172,6 +172,7 @@ def _kernel_inputs():
 
 
 @pytest.mark.parametrize("variant", kbm.VARIANTS)
+@pytest.mark.slow  # numba compile of the map kernel
 def test_compiled_map_kernel_equals_the_numpy_path(variant):
     pytest.importorskip("numba")
     bar, ini = _kernel_inputs()
@@ -187,6 +188,7 @@ def test_compiled_map_kernel_equals_the_numpy_path(variant):
             assert np.array_equal(np.isnan(r1[k]), f1 != 0)
 
 
+@pytest.mark.slow  # numba compile of the map kernel
 def test_compiled_map_kernel_takes_scalars_as_broadcast_arrays():
     """Inputs of size 1 reach the loop as scalars: the same bits as the broadcast arrays (the
     scalar-or-array access is the same for every variant; improved reads the most inputs)."""
@@ -205,6 +207,7 @@ def test_compiled_map_kernel_takes_scalars_as_broadcast_arrays():
 
 
 @pytest.mark.parametrize("variant", kbm.VARIANTS)
+@pytest.mark.slow  # numba compile of the map kernel
 def test_compiled_map_loop_is_vectorised(variant):
     """The loop body has no branch or dynamic tuple index left: LLVM emits vector code."""
     numba = pytest.importorskip("numba")
@@ -217,6 +220,7 @@ def test_compiled_map_loop_is_vectorised(variant):
     assert re.search(r"<[2-9] x double>", ir), "the map loop compiles to scalar code only"
 
 
+@pytest.mark.slow  # numba compile of the map kernel
 def test_map_rms_shapes_and_fallback(monkeypatch):
     from dualspin.kbm import kernel
 

@@ -14,7 +14,7 @@ from dualspin.analysis import slowflow as sf
 from dualspin.model import eom
 from dualspin.model.batch import params_from_cases, solve_batch, until_from_cases, y0_from_cases
 
-PAPER = Path(__file__).parents[1] / "config" / "cases" / "paper_eq63.yaml"
+PAPER = Path(__file__).parents[2] / "config" / "cases" / "paper_eq63.yaml"
 THETA = math.radians(0.3)
 # The averages are exact for the linearised mode; what they neglect is of relative size
 # theta^2 ~ 3e-5 (quartic terms) and of the torque's change of h_a per nutation period,

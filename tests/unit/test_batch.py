@@ -24,7 +24,9 @@ from dualspin.model.batch import (
 )
 from dualspin.model.scaling import to_barred
 
-PAPER = Path(__file__).parents[1] / "config" / "cases" / "paper_eq63.yaml"
+pytestmark = pytest.mark.slow  # compiles the batch integrator (numba)
+
+PAPER = Path(__file__).parents[2] / "config" / "cases" / "paper_eq63.yaml"
 RTOL, ATOL = 1e-10, 1e-12
 TAU = np.linspace(0.0, 200.0, 2001)
 

@@ -9,6 +9,8 @@ from dualspin.analysis import peer
 from dualspin.model.integrate import Integrator
 from dualspin.model.parameters import load_case
 
+pytestmark = pytest.mark.slow  # builds the craft in Basilisk
+
 TIGHT = Integrator("DOP853", 1e-12, 1e-14)
 needs_basilisk = pytest.mark.skipif(
     not peer.available(), reason="Basilisk not installed (pip install 'dualspin[peer]')"

@@ -29,7 +29,7 @@ from dualspin.model.batch import (
 from dualspin.model.integrate import Integrator, integrate_state, time_grid, torque_segments
 from dualspin.model.parameters import Case
 
-PAPER = Path(__file__).parents[1] / "config" / "cases" / "paper_eq63.yaml"
+PAPER = Path(__file__).parents[2] / "config" / "cases" / "paper_eq63.yaml"
 RTOL, ATOL = 1e-10, 1e-12
 T_END, DT, UNTIL = 10.0, 0.002, 6.0
 
