@@ -604,7 +604,16 @@ COMMANDS = {  # name -> (declare arguments, run)
 }
 
 
-def _parser() -> argparse.ArgumentParser:
+def build_parser() -> argparse.ArgumentParser:
+    """The ``dualspin`` argument parser: every subcommand with its options and defaults.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        A parser whose errors raise :class:`~dualspin.errors.ParameterError` naming the flag
+        (``main`` maps them to one line and exit 2). The documentation's command-line
+        reference is generated from it.
+    """
     p = _Parser(prog="dualspin", formatter_class=_formatter,
                 description="Integrate, check and solve dual-spin satellite cases (Stabb & "
                 "Schlack 1993); bad input stops with one line and exit code 2.")
@@ -624,7 +633,7 @@ def _error(exc: Exception) -> None:
 
 def main(argv=None) -> int:
     try:
-        args = _parser().parse_args(argv)
+        args = build_parser().parse_args(argv)
         COMMANDS[args.command][1](args)
     except SystemExit as exc:  # --help, --version
         return exc.code if isinstance(exc.code, int) else 0

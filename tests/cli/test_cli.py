@@ -284,9 +284,9 @@ def test_success_summary_and_no_progress_off_terminal(tmp_path, capsys):
 
 
 def test_help_for_every_option(capsys):
-    from dualspin.cli import _parser
+    from dualspin.cli import build_parser
 
-    parser = _parser()
+    parser = build_parser()
     sub = next(a for a in parser._actions if a.dest == "command")
     for name, p in sub.choices.items():
         for action in p._actions:
