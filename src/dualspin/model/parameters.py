@@ -101,7 +101,20 @@ def _vector3(value, key: str, positive: bool = False) -> tuple[float, float, flo
 
 @dataclass(frozen=True)
 class TipShape:
-    """Shape description of the tip mass (Eq 61 plus mass, density and a shape model)."""
+    """Shape description of the tip mass (Eq 61 plus mass, density and a shape model).
+
+    Attributes
+    ----------
+    k1, k2 : float
+        The shape parameters of Eq 61, :math:`|k_1|, |k_2| < 1`.
+    mass : float
+        The tip's mass [kg].
+    density : float
+        Its density [kg/m³].
+    model : str
+        The solid the inertias are computed for (``box``, ... see
+        :data:`dualspin.model.shapes.MODEL_NAMES`).
+    """
 
     k1: float
     k2: float
@@ -112,7 +125,53 @@ class TipShape:
 
 @dataclass(frozen=True)
 class Case:
-    """All dimensional inputs of one simulation (SI units); see the module docstring."""
+    """All dimensional inputs of one simulation (SI units).
+
+    Read one from a YAML file with :func:`load_case` or build it from a parsed mapping with
+    :meth:`Case.from_dict`; both validate every key (see the module docstring for the file's
+    shape). A case is immutable.
+
+    Attributes
+    ----------
+    A, C : float
+        Principal inertias [kg m²] of the satellite, [Is] = diag(A, A, C) (Eq 4), including
+        the undeformed tip but not the rotor's axial inertia.
+    I_r : float
+        The rotor's axial inertia [kg m²].
+    K_y : float
+        Torsional stiffness of the beam, K_y = JG/L [N m/rad] (Eq 6).
+    L : float
+        Beam length [m] (does not enter the equations of motion).
+    Ix, Iy, Iz : float
+        The tip's principal inertias about its centre of mass [kg m²].
+    omega0 : tuple of float
+        Initial platform rates (ωx, ωy, ωz) [rad/s].
+    omega_s0 : float
+        Initial rotor rate relative to the platform, ωs [rad/s].
+    alpha0, alpha_dot0 : float
+        Initial beam twist α [rad] and twist rate α̇ [rad/s].
+    epsilon : float
+        The bookkeeping parameter ε of Eq 14, in :data:`EPSILON_RANGE`.
+    rotor_torque : float
+        Motor torque T̃ on the rotor [N m] (Eq 10), applied while t < `torque_until`.
+    torque_until : float
+        Time [s] at which the rotor torque stops (``inf``: never).
+    c_y : float
+        Torsional damping of the beam [N m s/rad] (0: undamped, as in the paper).
+    name : str
+        The case's name (the file's stem unless the file sets ``name``).
+    shape : TipShape or None
+        The tip's shape (Eq 61) when the case gave one instead of inertias.
+
+    Examples
+    --------
+    >>> from dualspin import load_case
+    >>> case = load_case("config/cases/paper_eq63.yaml")
+    >>> case.A, case.Iy, case.K_y
+    (600.0, 21.2, 523.0)
+    >>> [round(k, 3) for k in case.k]  # (k1, k2) of Eq 61
+    [0.0, -0.25]
+    """
 
     A: float
     C: float
@@ -136,7 +195,25 @@ class Case:
     # -- construction -------------------------------------------------------------------
     @classmethod
     def from_dict(cls, data: dict, name: str = "case") -> Case:
-        """Validate a parsed case mapping; raise :class:`ParameterError` naming the key."""
+        """Validate a parsed case mapping and build the case.
+
+        Parameters
+        ----------
+        data : dict
+            The case as parsed from YAML (keys ``spacecraft``, ``tip``, ``initial``,
+            ``epsilon``, optional ``rotor_torque`` and ``name``; SI units).
+        name : str, optional
+            The case's name when ``data`` has no ``name``.
+
+        Returns
+        -------
+        Case
+
+        Raises
+        ------
+        ParameterError
+            Naming the offending key (``tip.shape.k1``, ``initial.omega[2]``, ...) and why.
+        """
         data = _mapping(data, "", _TOP, {"spacecraft", "tip", "initial", "epsilon"})
         sc = _mapping(data["spacecraft"], "spacecraft", {*_SPACECRAFT, _DAMPING},
                       set(_SPACECRAFT))
@@ -206,7 +283,13 @@ class Case:
             )
 
     def to_dict(self) -> dict:
-        """The case as a YAML-ready mapping (inertias explicit)."""
+        """The case as a YAML-ready mapping (tip inertias explicit, SI units).
+
+        Returns
+        -------
+        dict
+            A mapping that :meth:`from_dict` reads back into an equal case.
+        """
         return {
             "name": self.name,
             "spacecraft": {k: getattr(self, k) for k in (*_SPACECRAFT, _DAMPING)},
@@ -223,13 +306,24 @@ class Case:
         }
 
     def with_tip(self, Ix: float, Iy: float, Iz: float) -> Case:
-        """Same case with other tip inertias."""
+        """The same case with other tip inertias.
+
+        Parameters
+        ----------
+        Ix, Iy, Iz : float
+            The tip's principal inertias about its centre of mass [kg m²].
+
+        Returns
+        -------
+        Case
+            A new case (its ``shape`` is dropped).
+        """
         return replace(self, Ix=Ix, Iy=Iy, Iz=Iz, shape=None)
 
     # -- derived ------------------------------------------------------------------------
     @property
     def k(self) -> tuple[float, float]:
-        """(k1, k2) of Eq 61."""
+        """The tip's shape parameters (k1, k2) of Eq 61, from its inertias."""
         return shape_k((self.Ix, self.Iy, self.Iz))
 
     def warnings(self) -> list[str]:
@@ -238,6 +332,11 @@ class Case:
         Checked for the tip about its centre of mass, and for the rest of the satellite
         (hub, rotor, tip point mass) about the system centre of mass, whose inertia is
         diag(A - Ix, A - Iy, C + I_r - Iz): the rotor's axial inertia I_r is not in C.
+
+        Returns
+        -------
+        list of str
+            One sentence per violated or borderline inequality (empty when realisable).
         """
         out = triangle_violations((self.Ix, self.Iy, self.Iz), "tip")
         out += triangle_violations(
@@ -289,7 +388,25 @@ CaseLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _uniq
 
 
 def parse_case_text(data: bytes, source: str) -> dict:
-    """Parse case YAML (UTF-8); errors name ``source:line:column`` in one line."""
+    """Parse case YAML 1.2 text (UTF-8, no duplicate keys) into a mapping.
+
+    Parameters
+    ----------
+    data : bytes
+        The file's bytes.
+    source : str
+        The name errors give (a path).
+
+    Returns
+    -------
+    object
+        The parsed document (a mapping for a valid case; :meth:`Case.from_dict` checks it).
+
+    Raises
+    ------
+    ParameterError
+        In one line, naming ``source:line:column`` of a syntax error, or the encoding fault.
+    """
     if b"\0" in data:
         raise ParameterError(source, "is a binary file, not a YAML case")
     try:
@@ -310,7 +427,31 @@ def parse_case_text(data: bytes, source: str) -> dict:
 
 
 def load_case(path: str | Path) -> Case:
-    """Read and validate a case YAML file."""
+    """Read and validate a case YAML file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A YAML 1.2 case file (see the module docstring for its keys; SI units).
+
+    Returns
+    -------
+    Case
+        The validated case, named after the file's stem unless it sets ``name``.
+
+    Raises
+    ------
+    ParameterError
+        When the file cannot be read or parsed, or a key is missing, unknown or out of range;
+        the message names the key (``tip.shape.k1: must satisfy |k1| < 1 ...``).
+
+    Examples
+    --------
+    >>> from dualspin import load_case
+    >>> case = load_case("config/cases/paper_eq63.yaml")  # Eq 62 with Eq 63's tip
+    >>> case.name, case.omega0, case.omega_s0
+    ('paper_eq63', (0.1, 0.0, 0.15), 50.0)
+    """
     path = Path(path)
     try:
         data = path.read_bytes()
