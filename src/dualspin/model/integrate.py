@@ -196,7 +196,55 @@ def simulate(
     attitude: bool = False,
     progress: Callable[[float], None] | None = None,
 ) -> pd.DataFrame:
-    """Integrate a case on t = 0, dt, ..., t_end [s] and return the trajectory table."""
+    """Integrate the full equations of motion (Eqs 7-11) of a case on t = 0, dt, ..., t_end.
+
+    Parameters
+    ----------
+    case : Case
+        The spacecraft, its tip and the initial state (:func:`~dualspin.load_case`).
+    t_end : float
+        End time [s], a whole number of steps ``dt``.
+    dt : float
+        Output sampling step [s] (the integrator chooses its own steps).
+    integrator : Integrator, optional
+        ``solve_ivp`` method and tolerances (default DOP853, rtol 1e-10, atol 1e-12).
+    attitude : bool, optional
+        Also integrate the platform's attitude quaternion (columns ``q_x`` ... ``q_w``).
+    progress : callable, optional
+        Called with the time [s] of every right-hand-side evaluation (does not change the
+        result).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per time: ``t`` [s], ``tau`` = ω′z t (Eq 14), the states ``omega_x``,
+        ``omega_y``, ``omega_z``, ``omega_s`` [rad/s], ``alpha`` [rad], ``alpha_dot``
+        [rad/s], the barred states ``wx_bar``, ``wy_bar``, ``wz_bar`` = ω/(ε ω′z) and
+        ``alpha_bar`` (Eq 14), the invariants ``H_norm`` = :math:`|H|` [kg m²/s] and
+        ``energy`` = T + V [J] (constant with a free rotor and an undamped beam).
+
+    Raises
+    ------
+    ParameterError
+        If ``t_end`` or ``dt`` is not a finite number > 0 or ``t_end`` is not a whole number
+        of steps.
+    DualspinError
+        If the integrator fails.
+
+    Examples
+    --------
+    >>> from dualspin import load_case, simulate
+    >>> case = load_case("config/cases/paper_eq63.yaml")
+    >>> traj = simulate(case, t_end=1.0, dt=0.5)
+    >>> traj[["t", "tau", "wx_bar", "alpha"]].round(4)
+         t      tau  wx_bar   alpha
+    0  0.0   0.0000  0.5982  0.1000
+    1  0.5   8.3583 -0.3921 -0.0779
+    2  1.0  16.7167 -0.0853  0.0217
+    >>> drift = invariant_drift(traj)  # relative, of |H| and T + V
+    >>> bool(drift["H_norm"] < 1e-9 and drift["energy"] < 1e-9)
+    True
+    """
     t = time_grid(t_end, dt)
     return trajectory_table(case, t, integrate_state(case, t, integrator, attitude, progress))
 
@@ -208,7 +256,26 @@ def simulate_tau(
     integrator: Integrator = Integrator(),
     attitude: bool = False,
 ) -> pd.DataFrame:
-    """As :func:`simulate`, on the nondimensional grid tau = 0, dtau, ..., tau_end."""
+    """As :func:`simulate`, on the nondimensional grid τ = 0, dτ, ..., τ_end (Eq 14).
+
+    Parameters
+    ----------
+    case : Case
+        The case to integrate.
+    tau_end : float
+        End of the window in τ = ω′z t, a whole number of steps ``dtau``.
+    dtau : float
+        Output step in τ.
+    integrator : Integrator, optional
+        ``solve_ivp`` method and tolerances.
+    attitude : bool, optional
+        Also integrate the attitude quaternion.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The trajectory table of :func:`simulate`, its ``tau`` column the exact grid values.
+    """
     tau = time_grid(tau_end, dtau, key="tau_end", step_key="dtau")
     t = tau / omega_z_prime(case)
     df = trajectory_table(case, t, integrate_state(case, t, integrator, attitude))
@@ -239,7 +306,19 @@ def simulate_segments(case: Case, t, integrator: Integrator = Integrator(), segm
 
 
 def invariant_drift(df: pd.DataFrame) -> dict[str, float]:
-    """Max relative drift of |H| and T + V from their initial values."""
+    """Max relative drift of the invariants from their initial values.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A trajectory table (:func:`simulate`).
+
+    Returns
+    -------
+    dict
+        ``{"H_norm": ..., "energy": ...}``: max over the samples of
+        :math:`|x - x_0| / |x_0|` for :math:`|H|` and T + V (dimensionless).
+    """
     out = {}
     for col in ("H_norm", "energy"):
         v = df[col].to_numpy()
