@@ -132,16 +132,44 @@ def linear_frequencies(Ix, Iy, Iz, C, gamma, epsilon, b):
 
     About omega_x = omega_y = alpha = 0, omega_z_bar = b (Eqs 7-11 linearised, then Eq 14,
     exact in eps), with k = 1 + eps (C - 1) b, G = eps (Ix - Iz + Iy) b,
-    h = eps^2 (Ix - Iz) b^2, r = eps^2 (Ix - Iz) b / Iy:
+    h = eps^2 (Ix - Iz) b^2, r = eps^2 (Ix - Iz) b / Iy::
 
         x' + k y - G alpha' = 0
         y' - k x + Iy alpha'' - h alpha = 0
         alpha'' + (gamma^2 - h/Iy) alpha + eps y' + r x = 0,
 
     whose characteristic polynomial is c4 s^4 + c2 s^2 + c0 (s = i nu), c4, c2, c0 generated
-    from :func:`dualspin.audit.derivation_kbm.characteristic_coefficients`. nu_x is the root
-    that tends to 1, nu_a the one that tends to gamma as eps -> 0. Returns (nu_x, nu_a, ok)
-    with ok False where the roots are not real and positive (values NaN there).
+    from :func:`dualspin.audit.derivation_kbm.characteristic_coefficients`. The ``improved``
+    variant's phase rates.
+
+    Parameters
+    ----------
+    Ix, Iy, Iz, C : float or array_like
+        Barred inertias (Eq 14: tip inertias over ε A, C over A), broadcast together.
+    gamma : float or array_like
+        γ = sqrt(K_y / Iy) / ω′z, the torsion frequency over the precession rate (Eq 14).
+    epsilon : float or array_like
+        ε of Eq 14.
+    b : float or array_like
+        The barred spin rate ω̄z of the rigid spin (Eq 24).
+
+    Returns
+    -------
+    nu_x, nu_a : ndarray
+        The root that tends to 1 and the one that tends to γ as ε → 0 (rates per unit τ);
+        NaN where ``ok`` is False.
+    ok : ndarray of bool
+        False where the roots are not real and positive (unstable linearisation).
+
+    Examples
+    --------
+    >>> from dualspin import load_case, kbm
+    >>> from dualspin.model.scaling import barred, barred_initial
+    >>> case = load_case("config/cases/paper_eq63.yaml")
+    >>> p, b = barred(case), barred_initial(case).wz
+    >>> nu_x, nu_a, ok = kbm.linear_frequencies(p.Ix, p.Iy, p.Iz, p.C, p.gamma, p.epsilon, b)
+    >>> round(float(nu_x), 4), round(float(nu_a), 4), bool(ok)
+    (1.0262, 0.2965, True)
     """
     c4, c2, c0 = G.characteristic(Ix, Iy, Iz, C, gamma, epsilon, b)
     disc = c2 * c2 - 4.0 * c4 * c0
@@ -183,7 +211,18 @@ def _flags(p, variant, nu_a, lin_ok=None):
 
 
 def reason_text(flags) -> np.ndarray:
-    """The uint8 bit flags of :data:`REASONS` as text ("" where 0, reasons joined by "; ")."""
+    """The uint8 bit flags of :data:`REASONS` as text.
+
+    Parameters
+    ----------
+    flags : array_like of uint8
+        Bit flags (:attr:`KBMSolution.flags`, the second result of :func:`map_rms`).
+
+    Returns
+    -------
+    ndarray of str
+        Same shape; "" where a flag is 0, else the reasons joined by "; ".
+    """
     flags = np.asarray(flags)
     texts = {}
     for v in np.unique(flags):
@@ -201,15 +240,38 @@ def reason_text(flags) -> np.ndarray:
 class KBMSolution:
     """Constants, coefficients and evaluation of one KBM variant over a parameter array.
 
-    ``constants``: a, b, e, beta_x, beta_a, f_x, f_y, gamma, xi1, psi1 (Eqs 22-26, 36-37)
-    and the phase rates used, nu_precession = d xi/d tau, nu_torsion = d psi/d tau, and
-    epsilon. ``coefficients``: Omega_x0..Omega_x5, Omega_y0..Omega_y5, Omega_z0..Omega_z3,
-    A0, A1, A2 (tilde-A of Eq 41) as in Eqs 38-41, plus Omega_x6 (of sin psi in Omega_x)
-    and Omega_y6 (of cos psi in Omega_y), which Eqs 38-39 lack (0 for ``printed``).
-    ``mask`` is True where the solution is singular (values NaN there); ``reason`` gives
-    why ("" elsewhere; several reasons joined by "; "), built from ``flags`` (uint8 bits
-    of :data:`REASONS`) only when asked for. ``parameters``: the inputs Ix, Iy, Iz, C,
-    gamma, epsilon broadcast to the parameter shape.
+    Made by :func:`solve` (arrays) or :func:`solve_case` (one case); every array has the
+    parameter shape S (:attr:`shape`). All quantities are barred (Eq 14).
+
+    Attributes
+    ----------
+    variant : str
+        One of :data:`VARIANTS`: ``printed``, ``derived``, ``improved``.
+    constants : dict of ndarray
+        a, b, e, beta_x, beta_a, f_x, f_y, gamma, xi1, psi1 (Eqs 22-26, 36-37), the phase
+        rates used, nu_precession = dξ/dτ and nu_torsion = dψ/dτ, and epsilon.
+    coefficients : dict of ndarray
+        Omega_x0..Omega_x5, Omega_y0..Omega_y5, Omega_z0..Omega_z3, A0, A1, A2 (Ã of
+        Eq 41) as in Eqs 38-41, plus Omega_x6 (of sin ψ in Ω_x) and Omega_y6 (of cos ψ in
+        Ω_y), which Eqs 38-39 lack (0 for ``printed``).
+    mask : ndarray of bool
+        True where the solution is singular or near-singular (values NaN there).
+    flags : ndarray of uint8
+        Why, as bits of :data:`REASONS` (text: :attr:`reason`).
+    parameters : dict of ndarray
+        The inputs Ix, Iy, Iz, C, gamma, epsilon broadcast to the parameter shape.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dualspin import load_case, kbm
+    >>> sol = kbm.solve_case(load_case("config/cases/paper_eq63.yaml"), "derived")
+    >>> round(float(sol.constants["gamma"]), 4), round(float(sol.constants["a"]), 4)
+    (0.2971, 0.6324)
+    >>> {k: round(float(v), 4) for k, v in sol.rms().items()}  # the measure of Figs 3-4
+    {'rms_wx': 0.1371, 'rms_wy': 0.4027, 'rms_wz': 0.0319, 'rms_alpha': 0.5664}
+    >>> np.round(sol.evaluate(np.array([0.0, 1.0]))["wx_bar"], 4)  # Eq 27 at tau = 0, 1
+    array([0.5982, 0.2964])
     """
 
     variant: str
@@ -221,11 +283,12 @@ class KBMSolution:
 
     @property
     def shape(self) -> tuple[int, ...]:
+        """The parameter shape S of every constant and coefficient."""
         return self.mask.shape
 
     @property
     def reason(self) -> np.ndarray:
-        """Array of str, "" where the solution is fine (built from :attr:`flags`)."""
+        """Why each point is masked: array of str, "" where the solution is fine."""
         return reason_text(self.flags)
 
     def _phases(self, tau, rates=None):
@@ -238,8 +301,19 @@ class KBMSolution:
         return xi, psi, ex
 
     def evaluate(self, tau) -> dict[str, np.ndarray]:
-        """Eqs 27-30 at ``tau``: wx_bar, wy_bar, wz_bar, alpha_bar and alpha_p_bar
-        (= d alpha_bar/d tau, differentiated analytically); shape S + tau.shape."""
+        """The first-order solution, Eqs 27-30, at the times ``tau``.
+
+        Parameters
+        ----------
+        tau : array_like
+            Nondimensional times τ = ω′z t (Eq 14), any shape T.
+
+        Returns
+        -------
+        dict of ndarray
+            ``wx_bar``, ``wy_bar``, ``wz_bar`` (ω̄ of Eq 14), ``alpha_bar`` (ᾱ = α [rad])
+            and ``alpha_p_bar`` (dᾱ/dτ, differentiated analytically), each of shape S + T.
+        """
         xi, psi, ex = self._phases(tau)
         c = self.constants
         wx, wy, wz, al, alp = G.solution(
@@ -250,8 +324,19 @@ class KBMSolution:
         return {"wx_bar": wx, "wy_bar": wy, "wz_bar": wz, "alpha_bar": al, "alpha_p_bar": alp}
 
     def unperturbed(self, tau) -> dict[str, np.ndarray]:
-        """Eqs 22-25 (xi = tau + beta_x, psi = gamma tau + beta_a), same keys as evaluate:
-        the form of Eqs 27-30 at eps = 0 with the rates 1, gamma."""
+        """The unperturbed solution, Eqs 22-25 (ξ = τ + β_x, ψ = γ τ + β_a).
+
+        Parameters
+        ----------
+        tau : array_like
+            Nondimensional times τ (Eq 14), any shape T.
+
+        Returns
+        -------
+        dict of ndarray
+            The keys of :meth:`evaluate`: the form of Eqs 27-30 at ε = 0 with the rates 1
+            and γ; NaN where masked.
+        """
         c = self.constants
         g = c["gamma"]
         xi, psi, ex = self._phases(tau, (np.ones_like(g), g))
@@ -264,13 +349,18 @@ class KBMSolution:
             ("wx_bar", "wy_bar", "wz_bar", "alpha_bar", "alpha_p_bar"), values, strict=True)}
 
     def rms(self) -> dict[str, np.ndarray]:
-        """The paper's perturbation measure: RMS of the short-term coefficients.
+        """The paper's perturbation measure (Figs 3-4): RMS of the short-term coefficients.
 
         rms_wx = sqrt((Omega_x0^2 + ... + Omega_x5^2 + Omega_x6^2) / 6): the mean is over the
-        six coefficients of Eq 38; the extra Omega_x6 (sin psi, same frequency as
-        Omega_x2 cos psi) is added in quadrature to the psi slot, so the measure equals the
+        six coefficients of Eq 38; the extra Omega_x6 (sin ψ, same frequency as
+        Omega_x2 cos ψ) is added in quadrature to the ψ slot, so the measure equals the
         paper's whenever Omega_x6 = 0. Likewise rms_wy (Omega_y0..y6 / 6),
         rms_wz = sqrt(mean(Omega_z0..z3^2)) (4 terms), rms_alpha = sqrt(mean(A0..A2^2)).
+
+        Returns
+        -------
+        dict of ndarray
+            ``rms_wx``, ``rms_wy``, ``rms_wz``, ``rms_alpha`` (barred, dimensionless), shape S.
         """
         k = self.coefficients
         tmp = np.empty(self.shape)
@@ -294,12 +384,30 @@ class KBMSolution:
 def first_order_ratio(sol: KBMSolution) -> np.ndarray:
     """Size of the first-order terms against the zeroth order (Eqs 22-25 vs 38-41), per point.
 
-    r = eps max|Omega| / Z, the max over all coefficients of Eqs 38-41 (Omega_x0..x6,
-    Omega_y0..y6, Omega_z0..z3, A0..A2) and Z = max(a + |f_x|, a + |f_y|, |b|, e), the
-    largest zeroth-order amplitude (Eqs 22-25) of the barred state, in which the expansion
-    is ordered. r = 0 where every coefficient is 0, inf where only Z is; NaN where the
-    solution is masked. Paper case (Eq 63): r = 0.020 (printed), 0.011 (derived); it grows
-    like eps / |gamma - 1|^2 towards the gamma = 1 resonance.
+    :math:`r = ε max|Ω| / Z`, the max over all coefficients of Eqs 38-41
+    (Omega_x0..x6, Omega_y0..y6, Omega_z0..z3, A0..A2) and
+    :math:`Z = max(a + |f_x|, a + |f_y|, |b|, e)`, the largest zeroth-order amplitude
+    (Eqs 22-25) of the barred state, in which the expansion is ordered. Paper case (Eq 63):
+    r = 0.020 (printed), 0.011 (derived); it grows like :math:`ε / |γ - 1|^2`
+    towards the γ = 1 resonance.
+
+    Parameters
+    ----------
+    sol : KBMSolution
+        A solution of any parameter shape S.
+
+    Returns
+    -------
+    ndarray
+        r, shape S (dimensionless): 0 where every coefficient is 0, inf where only Z is, NaN
+        where the solution is masked.
+
+    Examples
+    --------
+    >>> from dualspin import load_case, kbm
+    >>> sol = kbm.solve_case(load_case("config/cases/paper_eq63.yaml"), "derived")
+    >>> round(float(kbm.first_order_ratio(sol)), 3)
+    0.011
     """
     c = sol.constants
     top = reduce(np.maximum, (np.abs(sol.coefficients[n]) for n in COEFFICIENT_NAMES))
@@ -313,11 +421,9 @@ def first_order_ratio(sol: KBMSolution) -> np.ndarray:
 
 def solve(bar, init, variant: str = "derived",
           max_first_order: float | None = MAX_FIRST_ORDER) -> KBMSolution:
-    """Constants and coefficients of a KBM variant, broadcast over parameters and states.
+    """Constants and coefficients of a KBM variant (Eqs 22-60), broadcast over parameters
+    and initial states.
 
-    ``bar``: a :class:`~dualspin.model.scaling.Barred` or a mapping with (array) values for
-    Ix, Iy, Iz, C, gamma, epsilon; ``init``: a :class:`~dualspin.model.scaling.BarredInitial` or
-    a mapping wx, wy, wz, alpha, alpha_p (barred initial state, alpha_p = d alpha/d tau).
     Singular points are masked (NaN values, ``reason`` set), never raised.
 
     What it does not check: the barred parameters and states carry neither a rotor torque
@@ -326,17 +432,56 @@ def solve(bar, init, variant: str = "derived",
     dimensional case use :func:`dualspin.kbm.solve_case`, which refuses what the closed
     form does not model (:mod:`dualspin.kbm.validity`).
 
-    ``max_first_order``: points where :func:`first_order_ratio` exceeds it are masked too
-    (reason "near_singular"); None masks only the exact zeros of the denominators. The
-    default 0.5: a first-order expansion is only useful while its first-order terms are
-    small against the zeroth order; with a ratio r the omitted second-order terms are of
-    relative size ~r^2, at r = 0.5 already half the first-order correction itself. Measured
-    against the full equations (Eq 62 parameters with gamma varied, tau in [0, 100],
-    ``derived``): r = 0.011 at gamma = 0.3 gives a max error of 8 % of the wx, wy amplitude,
-    r = 0.18 (gamma = 0.8) 34 %, r = 0.81 (gamma = 0.9) 220 %, worse than no correction. So
-    0.5 masks where the closed form is no perturbation solution at all (|gamma - 1| below
-    ~0.12 there) and leaves everything of a usable size; pass a smaller fraction for a
-    stricter cut.
+    Parameters
+    ----------
+    bar : Barred or mapping
+        A :class:`~dualspin.model.scaling.Barred` or a mapping with (array) values for the
+        barred parameters of Eq 14: Ix, Iy, Iz, C (inertias over ε A and A), gamma (γ),
+        epsilon (ε). All broadcast to one parameter shape S.
+    init : BarredInitial or mapping
+        A :class:`~dualspin.model.scaling.BarredInitial` or a mapping wx, wy, wz, alpha,
+        alpha_p: the barred initial state (ω̄ of Eq 14, ᾱ [rad], alpha_p = dᾱ/dτ).
+    variant : {"printed", "derived", "improved"}, optional
+        The paper's formulas as printed, the consistent derived solution (default), or the
+        derived one with the exact linearised phase rates (see the module docstring).
+    max_first_order : float or None, optional
+        Points where :func:`first_order_ratio` exceeds it are masked too (reason
+        "near_singular"); None masks only the exact zeros of the denominators. The default
+        0.5: a first-order expansion is only useful while its first-order terms are small
+        against the zeroth order; with a ratio r the omitted second-order terms are of
+        relative size ~r², at r = 0.5 already half the first-order correction itself.
+        Measured against the full equations (Eq 62 parameters with γ varied, τ in [0, 100],
+        ``derived``): r = 0.011 at γ = 0.3 gives a max error of 8 % of the ω̄x, ω̄y
+        amplitude, r = 0.18 (γ = 0.8) 34 %, r = 0.81 (γ = 0.9) 220 %, worse than no
+        correction. So 0.5 masks where the closed form is no perturbation solution at all
+        (:math:`|γ - 1|` below ~0.12 there) and leaves everything of a usable size;
+        pass a smaller fraction for a stricter cut.
+
+    Returns
+    -------
+    KBMSolution
+        Of parameter shape S.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown variant or missing or non-numeric inputs.
+
+    Examples
+    --------
+    Three torsion frequencies of the paper's craft; γ = 1 is the torsion-precession
+    resonance:
+
+    >>> import numpy as np
+    >>> from dualspin import load_case, kbm
+    >>> from dualspin.model.scaling import barred, barred_initial
+    >>> case = load_case("config/cases/paper_eq63.yaml")
+    >>> bar = {**barred(case).__dict__, "gamma": np.array([0.5, 1.0, 2.0])}
+    >>> sol = kbm.solve(bar, barred_initial(case), "derived")
+    >>> sol.shape, sol.mask.tolist()
+    ((3,), [False, True, False])
+    >>> sol.reason.tolist()
+    ['', 'gamma=1 resonance', '']
     """
     p, s, shape = _inputs(bar, init, variant, max_first_order)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
