@@ -177,11 +177,48 @@ def _kernel(variant: int):
 
 def map_rms(bar, init, variant: str = "derived", max_first_order: float | None = MAX_FIRST_ORDER,
             compiled: bool | None = None) -> tuple[dict[str, np.ndarray], np.ndarray]:
-    """RMS of the short-term coefficients (:meth:`KBMSolution.rms`) and the uint8 flags of
-    :data:`dualspin.kbm.REASONS`, over broadcast parameter arrays; NaN where flagged.
+    """The perturbation measure of Figs 3-4 over broadcast parameter arrays, fused per point.
 
-    Arguments as :func:`dualspin.kbm.solve`. ``compiled``: None uses the numba loop when
-    numba is installed, True requires it, False forces the numpy path.
+    The RMS of the short-term coefficients (:meth:`~dualspin.kbm.KBMSolution.rms`, Eqs 38-41)
+    and the flags of :data:`dualspin.kbm.REASONS`, without building a
+    :class:`~dualspin.kbm.KBMSolution`: the generated expressions compiled by numba into one
+    loop over the points (the numpy path of :func:`~dualspin.kbm.solve` without numba). Equal
+    to the numpy path to round-off.
+
+    Parameters
+    ----------
+    bar, init, variant, max_first_order
+        As in :func:`dualspin.kbm.solve` (barred parameters and initial state of Eq 14).
+    compiled : bool or None, optional
+        None uses the numba loop when numba is installed, True requires it, False forces the
+        numpy path.
+
+    Returns
+    -------
+    rms : dict of ndarray
+        ``rms_wx``, ``rms_wy``, ``rms_wz``, ``rms_alpha`` (barred, dimensionless), of the
+        broadcast parameter shape; NaN where flagged.
+    flags : ndarray of uint8
+        Bits of :data:`dualspin.kbm.REASONS` (0 where the solution is fine; text:
+        :func:`dualspin.kbm.reason_text`).
+
+    Raises
+    ------
+    ParameterError
+        For ``compiled=True`` without numba, an unknown variant or bad inputs.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dualspin import load_case, kbm
+    >>> from dualspin.model.scaling import barred, barred_initial
+    >>> case = load_case("config/cases/paper_eq63.yaml")
+    >>> bar = {**barred(case).__dict__, "gamma": np.array([0.5, 1.0, 2.0])}
+    >>> rms, flags = kbm.map_rms(bar, barred_initial(case), "derived")
+    >>> np.round(rms["rms_wx"], 4)
+    array([0.7481,    nan, 0.2672])
+    >>> kbm.reason_text(flags).tolist()
+    ['', 'gamma=1 resonance', '']
     """
     if compiled is None:
         compiled = numba is not None
