@@ -1,37 +1,37 @@
 """The averaged slow flow of a spin-up or a damped craft: one equation for the nutation energy.
 
 Beyond the paper (T~ = 0, c_y = 0). Exactly, along every solution of the full equations
-(:mod:`dualspin.model.eom`): |H| = H is constant, the rotor's axial momentum
+(:mod:`dualspin.model.eom`): :math:`|H| = H` is constant, the rotor's axial momentum
 h_a = I_r (omega_s + omega_z) grows at T~ (Eq 10), and dE/dt = T~ omega_s - c_y alpha'^2.
 The least energy the craft can have at given (H, h_a) is that of the steady spin about z
-(omega_x = omega_y = alpha = 0, H along z, platform rate Omega_0 = (H - h_a) / C),
+(omega_x = omega_y = alpha = 0, H along z, platform rate Omega_0 = (H - h_a) / C)::
 
     E_0(H, h_a) = (H - h_a)^2 / (2 C) + h_a^2 / (2 I_r),
 
 (the least when the platform spins slower than H/A, a relative maximum of E otherwise),
 and the nutation energy E_n = E - E_0(H, h_a) is an exact function of the state. With
-dE_0/dt = T~ (h_a / I_r - Omega_0) it obeys, exactly,
+dE_0/dt = T~ (h_a / I_r - Omega_0) it obeys, exactly::
 
     dE_n/dt = T~ (Omega_0 - omega_z) - c_y alpha'^2.
 
 Averaging the right-hand side over the zero-torque, undamped motion at the current (H, h_a)
 -- the nutation mode of the equations linearised about the steady spin, x = (omega_x,
 omega_y, alpha, alpha') = Re(a v e^{i lambda t}) -- both terms and E_n itself are quadratic
-forms in x (to second order in the nutation, with omega_z from |H| = H):
+forms in x (to second order in the nutation, with omega_z from :math:`|H| = H`)::
 
     E_n             = x.Q x / 2,   Q from E_2 - Omega_0 (H_x^2 + H_y^2) / (2 H)
     Omega_0 - w_z   = x.P x / 2,   P from ((H_x^2 + H_y^2)/(2H) - D alpha w_x + D Omega_0 alpha^2)/C
     alpha'^2        = x.R x / 2,
     H_x^2 + H_y^2   = x.N x / 2,
 
-whose averages over a period are <x.M x / 2> = |a|^2 Re(v^H M v) / 4. Their ratios are
-amplitude-free, so the slow flow is the linear one-dimensional equation
+whose averages over a period are :math:`⟨x^T M x / 2⟩ = |a|^2 Re(v^H M v) / 4`.
+Their ratios are amplitude-free, so the slow flow is the linear one-dimensional equation::
 
     d E_n / dt = (T~ p(h_a) - c_y q(h_a)) E_n,   p = <P>/<Q>, q = <R>/<Q>       (averaged)
 
 with h_a = h_a(0) + T~ min(t, until), i.e. d ln E_n / d h_a = p - (c_y / T~) q during a
 spin-up and a time constant 1 / (c_y q) of E_n for a free damped craft. The nutation angle
-follows at constant |H| from theta_rms^2 = <H_x^2 + H_y^2> / H^2 = n(h_a) E_n / H^2,
+follows at constant :math:`|H|` from theta_rms^2 = <H_x^2 + H_y^2> / H^2 = n(h_a) E_n / H^2,
 n = <N>/<Q>. The sign of E_n near the steady spin is the energy-sink criterion: positive
 (dissipation removes nutation) when Omega_0 < H/A, negative (dissipation feeds it) when
 the platform spins faster than H/A.
@@ -61,18 +61,44 @@ class SteadySpin(NamedTuple):
     h_a: float
 
     def omega_0(self, p: eom.Params) -> float:
-        """Omega_0 = (H - h_a) / C."""
+        """The platform's spin rate Omega_0 = (H - h_a) / C [rad/s]."""
         return (self.H - self.h_a) / p.C
 
 
 def least_energy(p: eom.Params, H, h_a):
-    """E_0(H, h_a) = (H - h_a)^2 / (2 C) + h_a^2 / (2 I_r) [J], the steady spin's energy."""
+    """The steady spin's energy E_0(H, h_a) = (H - h_a)² / (2 C) + h_a² / (2 I_r) [J].
+
+    Parameters
+    ----------
+    p : eom.Params
+        The craft's parameters.
+    H, h_a : float or array_like
+        The angular momentum's magnitude and the rotor's axial momentum [kg m²/s].
+
+    Returns
+    -------
+    ndarray
+        E_0 [J], the least energy at (H, h_a) when the platform spins slower than H/A.
+    """
     H, h_a = np.asarray(H, dtype=float), np.asarray(h_a, dtype=float)
     return (H - h_a) ** 2 / (2.0 * p.C) + h_a**2 / (2.0 * p.I_r)
 
 
 def nutation_energy(y, p: eom.Params):
-    """E_n = E - E_0(|H|, h_a) [J] of states y (6, ...): exact, no averaging."""
+    """The nutation energy E_n = E - E_0(H, h_a) [J] of states: exact, no averaging.
+
+    Parameters
+    ----------
+    y : ndarray
+        States of shape (6, ...) (the rows of :mod:`dualspin.model.eom`, SI units).
+    p : eom.Params
+        The craft's parameters (:meth:`dualspin.model.eom.Params.of`).
+
+    Returns
+    -------
+    ndarray
+        E_n [J], shape ``y.shape[1:]``, with H = :math:`|H|` and h_a of each state.
+    """
     H = np.linalg.norm(eom.angular_momentum(y, p), axis=0)
     return eom.energy(y, p) - least_energy(p, H, eom.rotor_momentum(y, p))
 
@@ -142,9 +168,29 @@ class Mode(NamedTuple):
 
 
 def nutation_mode(p: eom.Params, spin: SteadySpin) -> Mode:
-    """The undamped nutation mode: of the two oscillations, the one whose angular momentum
-    H_x^2 + H_y^2 per unit |E_n| is the larger (the torsion mode carries little H).
-    Vectorised over an array ``spin.h_a``."""
+    """The undamped nutation mode and its averages per unit nutation energy.
+
+    Of the two oscillations of the linearised motion, the one whose angular momentum
+    H_x^2 + H_y^2 per unit :math:`|E_n|` is the larger (the torsion mode carries little H).
+
+    Parameters
+    ----------
+    p : eom.Params
+        The craft's parameters (damping ignored).
+    spin : SteadySpin
+        The steady spin (H [kg m²/s], h_a [kg m²/s]); ``spin.h_a`` may be an array (shape S).
+
+    Returns
+    -------
+    Mode
+        Frequency [rad/s], vector, p [1/(N m s)], q [1/(kg m²)], n [kg m²] and the sign of
+        E_n on the mode, each of shape S.
+
+    Raises
+    ------
+    DualspinError
+        If the linearised motion is unstable or has not two oscillatory modes.
+    """
     lam, vec = np.linalg.eig(linear_matrix(p._replace(c_y=0.0), spin))
     forms = quadratic_forms(p, spin)
     avg = {name: np.real(np.einsum("...ik,...ij,...jk->...k", np.conj(vec), M, vec))
@@ -167,15 +213,44 @@ def nutation_mode(p: eom.Params, spin: SteadySpin) -> Mode:
 
 
 def rate(p: eom.Params, spin: SteadySpin, torque: float) -> float:
-    """d ln|E_n| / dt = T~ p - c_y q of the averaged flow [1/s]."""
+    """The averaged flow's rate d ln E_n / dt = T~ p - c_y q [1/s].
+
+    Parameters
+    ----------
+    p : eom.Params
+        The craft's parameters (T~ is not taken from them).
+    spin : SteadySpin
+        The steady spin the nutation is averaged about.
+    torque : float
+        The rotor torque T~ [N m] (Eq 10).
+
+    Returns
+    -------
+    float
+        Negative where the nutation decays.
+    """
     m = nutation_mode(p, spin)
     return torque * m.p - p.c_y * m.q
 
 
 def mode_state(case: Case, theta: float) -> Case:
-    """The case with its initial state on the nutation mode (no free torsion) about its own
-    steady spin (same |H| and h_a to first order), rms nutation angle theta [rad], omega_x
-    at its peak."""
+    """The case with its initial state on the nutation mode (no free torsion).
+
+    About its own steady spin (same :math:`|H|` and h_a to first order), with ω_x at its
+    peak.
+
+    Parameters
+    ----------
+    case : Case
+        The craft and its initial rates.
+    theta : float
+        The rms nutation angle [rad].
+
+    Returns
+    -------
+    Case
+        A copy with ``omega0``, ``omega_s0``, ``alpha0`` and ``alpha_dot0`` replaced.
+    """
     p = eom.Params.of(case)
     y0 = eom.initial_state(case)
     spin = SteadySpin(float(np.linalg.norm(eom.angular_momentum(y0, p))),
@@ -192,13 +267,47 @@ def mode_state(case: Case, theta: float) -> Case:
 
 
 def slow_flow(case: Case, t, nodes: int = 12) -> pd.DataFrame:
-    """The averaged flow on the times t [s] from the case's initial state.
+    """The averaged slow flow of a spin-up or a damped craft from the case's initial state.
 
-    While the torque acts, h_a = h_a(0) + T~ t and ln(E_n / E_n(0)) = int (p - (c_y / T~) q)
-    dh_a, integrated exactly on a Chebyshev interpolant of the integrand (``nodes`` mode
-    evaluations over the h_a range); afterwards h_a is fixed and E_n changes at the constant
-    rate -c_y q. Columns: t, h_a, nutation_energy (E_n), theta_rms [rad], rate
-    (d ln|E_n|/dt).
+    While the torque acts, h_a = h_a(0) + T~ t and
+    :math:`ln(E_n / E_n(0)) = ∫ (p - (c_y / T̃) q) dh_a`, integrated exactly on
+    a Chebyshev interpolant of the integrand (``nodes`` mode evaluations over the h_a range);
+    afterwards h_a is fixed and E_n changes at the constant rate -c_y q.
+
+    Parameters
+    ----------
+    case : Case
+        The craft, its rotor torque T~ [N m] (until ``torque_until`` [s]) and beam damping
+        c_y [N m s/rad].
+    t : array_like
+        Strictly increasing times [s], from 0 or later.
+    nodes : int, optional
+        Chebyshev nodes of the interpolant over the h_a range.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``t`` [s], ``h_a`` (the rotor's axial momentum [kg m²/s]),
+        ``nutation_energy`` (E_n [J]), ``theta_rms`` (rms nutation angle [rad]) and ``rate``
+        (d ln E_n / dt [1/s]).
+
+    Raises
+    ------
+    ParameterError
+        If ``t`` is not a strictly increasing 1-D grid of times >= 0.
+
+    Examples
+    --------
+    The paper's craft with a damped beam, spun up at 5 N m for 100 s:
+
+    >>> from dualspin import load_case
+    >>> from dualspin.analysis.slowflow import slow_flow
+    >>> flow = slow_flow(load_case("config/cases/spinup_paper.yaml"), [0.0, 100.0, 200.0])
+    >>> flow[["t", "h_a", "nutation_energy"]].round(3)
+           t      h_a  nutation_energy
+    0    0.0  10030.0            5.588
+    1  100.0  10530.0            5.194
+    2  200.0  10530.0            4.704
     """
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or t.size < 1 or np.any(np.diff(t) <= 0) or t[0] < 0:
