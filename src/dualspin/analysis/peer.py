@@ -1,6 +1,6 @@
 """The same craft built in Basilisk (AVS Lab), integrated and compared with dualspin's equations.
 
-Mapping (checked numerically, not assumed: at t = 0 the two codes' |H| and T + V agree to
+Mapping (checked numerically, not assumed: at t = 0 the two codes' :math:`|H|` and T + V agree to
 round-off, and a flipped hinge axis makes the comparison fail, see the tests):
 
 * platform = Basilisk hub: inertia diag(A - Ix, A - Iy, C - Iz) about its mass centre, which
@@ -47,13 +47,35 @@ class PeerUnavailable(DualspinError):
 
 
 def available() -> bool:
-    """Whether Basilisk can be imported."""
+    """Whether Basilisk can be imported.
+
+    Returns
+    -------
+    bool
+        True when the ``Basilisk`` package is installed (``pip install 'dualspin[peer]'``).
+    """
     return importlib.util.find_spec("Basilisk") is not None
 
 
 @dataclass(frozen=True)
 class PeerRun:
-    """One Basilisk run: states on the sample grid, its invariants and its wall time."""
+    """One Basilisk run: states on the sample grid, its invariants and its wall time.
+
+    Attributes
+    ----------
+    t : ndarray
+        Sample times [s], shape (n,).
+    states : ndarray
+        States (n, 6), columns :data:`dualspin.model.integrate.STATE_COLUMNS` (SI units).
+    H_norm : ndarray
+        Basilisk's :math:`|H|` about the system's mass centre [kg m²/s].
+    energy : ndarray
+        Basilisk's rotational energy T + V [J].
+    wall : float
+        Wall time of ``ExecuteSimulation`` [s].
+    setting : float
+        RK4 step [s] or RKF78 relative tolerance.
+    """
 
     t: np.ndarray
     states: np.ndarray  # (n, 6), columns STATE
@@ -80,9 +102,34 @@ def run(
 ) -> PeerRun:
     """Integrate the case in Basilisk over [0, t_end], sampled every ``sample`` seconds.
 
-    ``method`` RK4 (fixed step ``setting`` seconds) or RKF78 (adaptive, relative tolerance
-    ``setting``, absolute ``setting``/100, task step ``sample``). ``flip_tip_axis`` builds the
-    tip hinge about -y: a deliberately wrong convention the comparison must reject.
+    Parameters
+    ----------
+    case : Case
+        The craft (built as in the module docstring).
+    t_end : float
+        End time [s].
+    sample : float
+        Sampling step [s].
+    method : {"RK4", "RKF78"}, optional
+        RK4 (fixed step ``setting`` seconds) or RKF78 (adaptive, relative tolerance
+        ``setting``, absolute ``setting``/100, task step ``sample``).
+    setting : float, optional
+        The RK4 step [s] or the RKF78 relative tolerance.
+    flip_tip_axis : bool, optional
+        Build the tip hinge about -y: a deliberately wrong convention the comparison must
+        reject.
+
+    Returns
+    -------
+    PeerRun
+
+    Raises
+    ------
+    PeerUnavailable
+        Without Basilisk.
+    ParameterError
+        For an unknown method, an RK4 step that does not divide ``sample`` or a torque switch
+        off the step grid.
     """
     if not available():
         raise PeerUnavailable("Basilisk is not installed (pip install 'dualspin[peer]')")
@@ -188,8 +235,28 @@ def run(
 def convergence(
     case: Case, t_end: float, sample: float, method: str, ladder, target: float
 ) -> tuple[list[dict], PeerRun]:
-    """Refine Basilisk's step (RK4) or tolerance (RKF78) along ``ladder`` until two successive
-    runs differ by less than ``target`` in every rate (rad/s); returns the table and the last run.
+    """Refine Basilisk's step (RK4) or tolerance (RKF78) along a ladder until it converges.
+
+    Parameters
+    ----------
+    case : Case
+        The craft.
+    t_end, sample : float
+        End time and sampling step [s].
+    method : {"RK4", "RKF78"}
+        Basilisk's integrator.
+    ladder : sequence of float
+        RK4 steps [s] or RKF78 tolerances, coarse to fine.
+    target : float
+        Stop when two successive runs differ by less than this in every rate [rad/s].
+
+    Returns
+    -------
+    rows : list of dict
+        Per run: ``setting``, ``wall_s`` and ``max_rate_change`` against the run before
+        [rad/s] (None for the first).
+    last : PeerRun
+        The last (finest) run.
     """
     rows, prev, last = [], None, None
     for setting in ladder:
@@ -209,11 +276,25 @@ def _rates(states: np.ndarray) -> np.ndarray:
 
 
 def compare(case: Case, peer: PeerRun, integrator: Integrator) -> tuple[pd.DataFrame, dict]:
-    """dualspin (solve_ivp at ``integrator``) against a Basilisk run on the same samples.
+    """dualspin (``solve_ivp`` at ``integrator``) against a Basilisk run on the same samples.
 
-    Returns the difference table (t, and per state ``d_<state>`` = Basilisk - dualspin, SI)
-    and a summary: max |difference| per state, the max over the rates, both codes' relative
-    drifts of |H| and T + V, and the t = 0 mismatch of |H| and T + V (the mapping check).
+    Parameters
+    ----------
+    case : Case
+        The craft both codes integrate.
+    peer : PeerRun
+        A Basilisk run of it (:func:`run`).
+    integrator : Integrator
+        dualspin's integrator settings.
+
+    Returns
+    -------
+    table : pandas.DataFrame
+        ``t`` [s] and per state ``d_<state>`` = Basilisk - dualspin (SI units).
+    summary : dict
+        ``max_abs`` per state, ``max_rate_diff`` (the max over the rates [rad/s]), both codes'
+        relative ``drift`` of :math:`|H|` and T + V, and the ``initial_mismatch`` of
+        :math:`|H|` and T + V at t = 0 (the mapping check).
     """
     y = integrate_state(case, peer.t, integrator)
     ref = y[:6].T
@@ -242,13 +323,37 @@ def _drift(x: np.ndarray) -> float:
 
 
 def verdict(max_rate_diff: float, peer_error: float, own_error: float, target: float) -> str:
-    """Agreement verdict of the two codes in the rates (rad/s).
+    """Agreement verdict of the two codes in the rates.
 
-    ``peer_error``: Basilisk's last refinement change (an upper bound of its error for a
-    converging method), ``own_error``: dualspin's change when its tolerances are tightened 100x.
-    "reproduced" when the difference is within ``target`` and both codes are converged below it;
-    "differs" when the difference exceeds ``target`` and is resolved, i.e. larger than three
-    times both codes' errors together; otherwise the runs cannot decide: "inconclusive".
+    Parameters
+    ----------
+    max_rate_diff : float
+        The largest difference of the two codes in any rate [rad/s].
+    peer_error : float
+        Basilisk's last refinement change (an upper bound of its error for a converging
+        method) [rad/s].
+    own_error : float
+        dualspin's change when its tolerances are tightened 100x [rad/s].
+    target : float
+        The agreement sought [rad/s].
+
+    Returns
+    -------
+    str
+        "reproduced" when the difference is within ``target`` and both codes are converged
+        below it; "differs" when the difference exceeds ``target`` and is resolved, i.e.
+        larger than three times both codes' errors together; otherwise the runs cannot
+        decide: "inconclusive".
+
+    Examples
+    --------
+    >>> from dualspin.analysis.peer import verdict
+    >>> verdict(1.1e-9, peer_error=6.9e-9, own_error=2e-10, target=1e-8)
+    'reproduced'
+    >>> verdict(5e-6, peer_error=6.9e-9, own_error=2e-10, target=1e-8)
+    'differs'
+    >>> verdict(5e-8, peer_error=4e-8, own_error=2e-10, target=1e-8)  # not resolved
+    'inconclusive'
     """
     values = (max_rate_diff, peer_error, own_error, target)
     if not all(isinstance(v, int | float) and np.isfinite(v) for v in values):
@@ -261,7 +366,22 @@ def verdict(max_rate_diff: float, peer_error: float, own_error: float, target: f
 
 
 def own_error(case: Case, t: np.ndarray, integrator: Integrator) -> float:
-    """Max rate change of dualspin's solution when rtol and atol are tightened 100x."""
+    """Max rate change of dualspin's solution when rtol and atol are tightened 100x.
+
+    Parameters
+    ----------
+    case : Case
+        The craft.
+    t : ndarray
+        Sample times [s].
+    integrator : Integrator
+        The settings whose error is estimated.
+
+    Returns
+    -------
+    float
+        The largest change in any rate [rad/s].
+    """
     fine = Integrator(integrator.method, integrator.rtol / 100, integrator.atol / 100)
     y1 = integrate_state(case, t, integrator)[:6].T
     y2 = integrate_state(case, t, fine)[:6].T
@@ -269,11 +389,28 @@ def own_error(case: Case, t: np.ndarray, integrator: Integrator) -> float:
 
 
 def study(case: Case, settings: dict, integrator: Integrator) -> tuple[pd.DataFrame, dict]:
-    """The whole peer comparison of one case: Basilisk's convergence ladder, the difference to
-    dualspin on the finest converged run, both codes' invariants and the verdict.
+    """The whole peer comparison of one case.
 
-    ``settings``: ``t_end`` and ``sample`` [s], ``method`` (RK4 or RKF78), ``ladder`` (RK4
-    steps in s or RKF78 tolerances, coarse to fine) and ``target`` [rad/s].
+    Basilisk's convergence ladder, the difference to dualspin on the finest converged run,
+    both codes' invariants and the verdict.
+
+    Parameters
+    ----------
+    case : Case
+        The craft.
+    settings : dict
+        ``t_end`` and ``sample`` [s], ``method`` (RK4 or RKF78), ``ladder`` (RK4 steps in s
+        or RKF78 tolerances, coarse to fine) and ``target`` [rad/s] (config ``peer``).
+    integrator : Integrator
+        dualspin's integrator settings.
+
+    Returns
+    -------
+    table : pandas.DataFrame
+        The difference table of :func:`compare`.
+    summary : dict
+        :func:`compare`'s summary with the ``convergence`` rows, ``peer_error``,
+        ``own_error``, ``basilisk_wall_s`` [s] and the ``verdict``.
     """
     rows, last = convergence(
         case, settings["t_end"], settings["sample"], settings["method"], settings["ladder"],
