@@ -18,7 +18,7 @@ same tau grid, named e.g. kbm_derived, kbm_printed, kbm_improved, unperturbed):
   numerical (or the caller's own error tables);
 * ``/state/{omega_x,omega_y,omega_z,omega_s,alpha,alpha_dot}``: SI states;
 * ``/invariants/{H_norm,energy}`` and ``/invariants/relative_drift/{H_norm,energy}``
-  ((v - v0) / |v0|);
+  (:math:`(v - v_0) / |v_0|`);
 * ``/pointing/nutation_deg`` (always; from the rates, :mod:`dualspin.analysis.pointing`),
   ``/pointing/pointing_deg`` (if the table has it), ``/pointing/footprint``: the platform
   z axis around H in an azimuthal-equidistant map, degrees (3-D recordings only);
@@ -121,8 +121,24 @@ def _series_view(**kwargs) -> rrb.TimeSeriesView:
 
 def default_blueprint(with_errors: bool = True, with_3d: bool = True,
                       with_pointing_error: bool = False):
-    """The default layout: time series (solutions over errors) beside the 3-D view, then
-    an invariants/pointing tab and a dimensional-state tab; time panel on ``tau``."""
+    """The default layout of a recording (a Rerun blueprint).
+
+    Time series (solutions over errors) beside the 3-D view, then an invariants/pointing tab
+    and a dimensional-state tab; time panel on ``tau``.
+
+    Parameters
+    ----------
+    with_errors : bool, optional
+        An error panel under each solution panel.
+    with_3d : bool, optional
+        The 3-D spacecraft view.
+    with_pointing_error : bool, optional
+        A panel for ``/pointing/pointing_deg``.
+
+    Returns
+    -------
+    rerun.blueprint.Blueprint
+    """
     columns = []
     for path, _, label in BARRED_ENTITIES:
         views = [_series_view(origin=f"/{path}", name=label)]
@@ -451,11 +467,21 @@ def _write(rec, case, traj, overlays, errors, state, with_3d) -> None:
 class Live:
     """Where a recording also goes while it is written, besides its ``.rrd`` file.
 
-    ``spawn``: start a local Rerun Viewer (needs a display) and stream to it; ``connect``:
-    stream to a running viewer or server at a gRPC URL (``rerun+http://HOST:PORT/proxy``);
-    ``serve``: run a headless gRPC server on 127.0.0.1:PORT that viewers connect to
-    (``rerun --connect rerun+http://127.0.0.1:PORT/proxy``); it keeps serving after the
-    run until interrupted (Ctrl-C or SIGTERM), then the file is closed.
+    Attributes
+    ----------
+    spawn : bool
+        Start a local Rerun Viewer (needs a display) and stream to it.
+    connect : str or None
+        Stream to a running viewer or server at a gRPC URL (``rerun+http://HOST:PORT/proxy``).
+    serve : int or None
+        Run a headless gRPC server on 127.0.0.1:PORT that viewers connect to
+        (``rerun --connect rerun+http://127.0.0.1:PORT/proxy``); it keeps serving after the
+        run until interrupted (Ctrl-C or SIGTERM), then the file is closed.
+
+    Raises
+    ------
+    ParameterError
+        For a malformed URL, a port outside [1, 65535] or ``spawn`` without a display.
     """
 
     spawn: bool = False
@@ -478,6 +504,7 @@ class Live:
 
     @property
     def active(self) -> bool:
+        """Whether any live destination is set."""
         return self.spawn or self.connect is not None or self.serve is not None
 
     def sinks(self) -> list:
@@ -518,8 +545,30 @@ class RecordingWriter:
     ``send(traj, overlays, errors)`` logs one segment (tables as for
     :func:`write_recording`, rows after the previous segment's); ``close()`` adds the
     whole-run traces, closes every sink and renames the file into place. Used as a context
-    manager it closes on success and removes the partial file on error. ``path`` None:
-    live destinations only, no file.
+    manager it closes on success and removes the partial file on error.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path or None
+        The ``.rrd`` file; None: live destinations only, no file.
+    case : Case
+        The recorded case (its inputs become the ``case`` and ``barred`` properties).
+    overlays : sequence of str, optional
+        Names of the barred solutions overlaid on the numerical one.
+    errors : sequence of str, optional
+        Names of the error series (default: the overlays).
+    with_3d : bool, optional
+        Log the 3-D spacecraft (needs the quaternion columns).
+    with_pointing_error : bool, optional
+        Lay out a panel for the pointing error.
+    properties : dict, optional
+        Further recording properties: name -> mapping of strings/numbers.
+    live : Live, optional
+        Also stream to a viewer or server.
+    application_id : str, optional
+        Rerun's application id.
+    recording_id : str, optional
+        Rerun's recording id (default: a digest of the inputs, for deterministic content).
     """
 
     def __init__(self, path, case: Case, overlays=(), errors=None, *, with_3d: bool = True,
@@ -609,18 +658,41 @@ def write_recording(path, case: Case, traj: pd.DataFrame, overlays=None, errors=
                     segment: int | None = None) -> Path:
     """Write one ``.rrd`` for a case (entities and timelines: see the module docstring).
 
-    ``traj``: table of ``dualspin.model.integrate.simulate(..., attitude=True)`` (the quaternion
-    columns are needed only for ``with_3d``; ``nutation_deg``/``pointing_deg`` are logged
-    if present, the nutation is computed otherwise). ``overlays``: solution name ->
-    DataFrame with columns tau, wx_bar, wy_bar, wz_bar, alpha_bar on the trajectory's tau
-    grid. ``errors``: the same form, logged under ``/error``; default overlay - numerical.
-    ``properties``: name -> mapping of strings/numbers/number lists (integrator settings,
-    code version, ...), stored as recording properties beside ``case`` and ``barred``.
-    ``live``: also stream to a viewer (:class:`Live`), ``segment`` rows at a time.
-
     Content is deterministic (same inputs -> same ``ChunkStore.summary()``, recording id a
     digest of the inputs). The file is written through :func:`dualspin.io.atomic_path`, so
     an interrupted run never leaves a partial ``.rrd``.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The ``.rrd`` file to write.
+    case : Case
+        The recorded case.
+    traj : pandas.DataFrame
+        Table of :func:`dualspin.simulate` with ``attitude=True`` (the quaternion columns are
+        needed only for ``with_3d``; ``nutation_deg``/``pointing_deg`` are logged if
+        present, the nutation is computed otherwise).
+    overlays : dict, optional
+        Solution name -> DataFrame with columns tau, wx_bar, wy_bar, wz_bar, alpha_bar
+        (barred, Eq 14) on the trajectory's τ grid.
+    errors : dict, optional
+        The same form, logged under ``/error``; default overlay - numerical.
+    properties : dict, optional
+        Name -> mapping of strings/numbers/number lists (integrator settings, code version,
+        ...), stored as recording properties beside ``case`` and ``barred``.
+    with_3d : bool, optional
+        Log the 3-D spacecraft.
+    application_id : str, optional
+        Rerun's application id.
+    live : Live, optional
+        Also stream to a viewer.
+    segment : int, optional
+        Rows sent at a time (default: all at once).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
     """
     _check_table(traj, COLUMNS + (QUAT_COLUMNS if with_3d else ()), "traj")
     tau = traj["tau"].to_numpy(dtype=float)
@@ -649,11 +721,52 @@ def write_recording(path, case: Case, traj: pd.DataFrame, overlays=None, errors=
 def record_run(path, case: Case, t, integrator, *, variants=(), segment: int = 200,
                live: Live | None = None, properties=None, boresight=(1.0, 0.0, 0.0),
                recording_id: str | None = None) -> pd.DataFrame:
-    """Integrate ``case`` on the times ``t`` [s] in segments of ``segment`` samples and
-    record each segment as it is done (streamed live when ``live`` is given).
+    """Integrate a case and record it segment by segment, as each segment is done.
 
-    ``variants``: KBM variants overlaid (``kbm_<variant>``) with the unperturbed solution.
-    Returns the whole trajectory table (with pointing columns).
+    Parameters
+    ----------
+    path : str or pathlib.Path or None
+        The ``.rrd`` file (None: live destinations only).
+    case : Case
+        The case to integrate.
+    t : array_like
+        Sample times [s].
+    integrator : Integrator
+        ``solve_ivp`` settings (:class:`dualspin.model.integrate.Integrator`).
+    variants : sequence of str, optional
+        KBM variants overlaid (``kbm_<variant>``), with the unperturbed solution (Eqs 22-25).
+    segment : int, optional
+        Samples per segment; the adaptive step restarts at segment boundaries.
+    live : Live, optional
+        Stream each segment to a viewer or server as it is done.
+    properties : dict, optional
+        Further recording properties.
+    boresight : sequence of float, optional
+        Body-frame boresight of the ``pointing_deg`` column.
+    recording_id : str, optional
+        Rerun's recording id.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The whole trajectory table (:func:`dualspin.simulate`'s columns with the attitude
+        quaternion, ``nutation_deg`` and ``pointing_deg`` [deg]).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib, numpy as np
+    >>> from dualspin import load_case
+    >>> from dualspin.model.integrate import Integrator
+    >>> from dualspin.output.recording import record_run, read_scalar_series, read_properties
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "paper.rrd"
+    >>> case = load_case("config/cases/paper_eq63.yaml")
+    >>> traj = record_run(path, case, np.linspace(0.0, 2.0, 21), Integrator(),
+    ...                   variants=("derived",))
+    >>> tau, wx = read_scalar_series(path, "/omega_bar/x/kbm_derived")
+    >>> len(tau), np.round(wx[:3], 4)
+    (21, array([ 0.5982, -0.118 , -0.6218]))
+    >>> round(read_properties(path)["case"]["gamma"], 4)
+    0.2971
     """
     from dualspin import kbm
     from dualspin.model.integrate import simulate_segments
@@ -684,7 +797,29 @@ def record_run(path, case: Case, t, integrator, *, variants=(), segment: int = 2
 
 # -- reading ----------------------------------------------------------------------------
 def read_scalar_series(path, entity: str, timeline: str = "tau") -> tuple[np.ndarray, np.ndarray]:
-    """(times, values) of a scalar entity, sorted by time; times in timeline units (tau or s)."""
+    """Read one scalar series back from a recording.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A ``.rrd`` file.
+    entity : str
+        The entity path, e.g. ``/omega_bar/x/numerical``.
+    timeline : {"tau", "t"}, optional
+        The timeline the times are read on.
+
+    Returns
+    -------
+    times : ndarray
+        Sorted, in the timeline's units (τ, or t [s]), to 1e-9.
+    values : ndarray
+        The series' values.
+
+    Raises
+    ------
+    DualspinError
+        If the recording has no such scalar series or timeline.
+    """
     entity = "/" + entity.strip("/")
     ts, vs = [], []
     for ch in RrdReader(path).stream().filter(content=entity, is_static=False).to_chunks():
@@ -703,7 +838,19 @@ def read_scalar_series(path, entity: str, timeline: str = "tau") -> tuple[np.nda
 
 
 def read_properties(path) -> dict[str, dict]:
-    """Recording properties: name -> {key: value} (1-element lists unwrapped)."""
+    """The recording properties of a ``.rrd`` file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A ``.rrd`` file.
+
+    Returns
+    -------
+    dict
+        Name (``case``, ``barred``, ``software``, ...) -> {key: value}, 1-element lists
+        unwrapped.
+    """
     out: dict[str, dict] = {}
     prefix = "/__properties/"
     for ch in RrdReader(path).stream().filter(content=prefix + "**").to_chunks():
@@ -729,8 +876,24 @@ RRD_MAGIC = b"RRF2"  # the first bytes of a recording file written by rerun-sdk 
 def view(path, key: str = "path") -> subprocess.Popen:
     """Open a recording in the Rerun Viewer shipped with rerun-sdk (a detached process).
 
-    Raises :class:`ParameterError` (naming ``key``) unless ``path`` is a recording file, and
-    :class:`DualspinError` with instructions when there is no display.
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A ``.rrd`` file.
+    key : str, optional
+        The name errors give the path (a CLI argument, a config key).
+
+    Returns
+    -------
+    subprocess.Popen
+        The viewer's process.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``key``, unless ``path`` is a recording file.
+    DualspinError
+        With instructions (web viewer, port forward) when there is no display.
     """
     path = Path(path)
     if not path.is_file():
