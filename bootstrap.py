@@ -3,6 +3,7 @@
     python3 bootstrap.py reproduce [snakemake args...]   # full reproduction, snakemake --cores all
     python3 bootstrap.py test [pytest args...]           # the test suite
     python3 bootstrap.py lint                            # ruff, snakefmt, snakemake --lint
+    python3 bootstrap.py docs [sphinx-build args...]     # the documentation site, docs/_build/html
 
 Creates ``.venv`` next to this file, installs the hashed locks ``requirements.lock``
 (runtime) and ``requirements/dev.txt`` (tests, linters, the build backend) with
@@ -47,7 +48,7 @@ def setup() -> None:
 
 
 def main(argv) -> int:
-    if not argv or argv[0] not in ("reproduce", "test", "lint"):
+    if not argv or argv[0] not in ("reproduce", "test", "lint", "docs"):
         print(__doc__)
         return 2
     setup()
@@ -58,6 +59,9 @@ def main(argv) -> int:
         return _run([BIN / "snakemake", "--cores", "all", *rest])
     if cmd == "test":
         return _run([BIN / "python", "-m", "pytest", *rest])
+    if cmd == "docs":  # warnings are errors; notebooks re-run only when changed (cached)
+        return _run([BIN / "sphinx-build", "-W", "--keep-going", "-b", "html", "docs",
+                     "docs/_build/html", *rest])
     return (
         _run([BIN / "ruff", "check", "src", "tests", "workflow", "benchmarks", "bootstrap.py"])
         or _run([BIN / "snakefmt", "--check", "Snakefile", "workflow/rules"])

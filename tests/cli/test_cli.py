@@ -298,9 +298,9 @@ def test_help_for_every_option(capsys):
     assert "{printed,derived,improved}" in text and "(default: derived)" in text
 
 
-def test_readme_documents_every_output_column(tmp_path):
-    """Every column of the simulate and kbm tables is named (with its unit) in the README."""
-    readme = (REPO / "README.md").read_text()
+def test_docs_document_every_output_column(tmp_path):
+    """Every column of the simulate and kbm tables is named (with its unit) in the docs."""
+    readme = (REPO / "docs" / "guide" / "library.md").read_text()
     out = tmp_path / "x.csv"
     assert main(["simulate", str(PAPER), "--t-end", "1", "--dt", "0.5", "--out", str(out)]) == 0
     for col in pd.read_csv(out).columns:

@@ -156,11 +156,11 @@ def test_locks_pin_every_dependency_with_hashes():
     assert "hatchling" in dev  # the build backend, for the editable install without isolation
 
 
-def test_readme_names_the_lock_command():
-    readme = (ROOT / "README.md").read_text()
+def test_docs_name_the_lock_command():
+    page = (ROOT / "docs" / "install.md").read_text()
     for lock in LOCKS:
         command = lock.read_text().split("\n", 3)[1].lstrip("# ").strip()
-        assert command in readme, f"README lacks the command that makes {lock.name}"
+        assert command in page, f"docs/install.md lacks the command that makes {lock.name}"
 
 
 def test_tableau_equals_scipys():
