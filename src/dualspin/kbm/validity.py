@@ -46,6 +46,16 @@ def unmodelled(case: Case) -> list[tuple[str, str]]:
 
     A rotor torque (Eq 10 with T~ != 0) and beam damping (Eq 11 with c_y != 0): the
     closed form solves the free, undamped equations.
+
+    Parameters
+    ----------
+    case : Case
+        The case.
+
+    Returns
+    -------
+    list of tuple of str
+        (case key, reason) pairs, empty when the closed form models the whole case.
     """
     out = []
     if case.rotor_torque != 0.0:
@@ -77,7 +87,29 @@ def resonance_band(case: Case, variant: str = "derived", around: float = 1.0,
     lies in. Found on a scan of :data:`BAND_SAMPLES` points over around * exp(+-BAND_SPAN),
     each limit then bisected to relative 1e-15 (first_order_ratio there equals
     ``max_first_order`` to that resolution in gamma; a limit at the scan's end is that end).
-    Returns (gamma_lo, gamma_hi), or None when the closed form is not refused at ``around``.
+
+    Parameters
+    ----------
+    case : Case
+        The craft and its initial state.
+    variant : {"printed", "derived", "improved"}, optional
+        The KBM variant.
+    around : float, optional
+        The γ the band is sought about (1: the torsion-precession resonance).
+    max_first_order : float, optional
+        The refusal threshold of :func:`~dualspin.kbm.first_order_ratio`.
+
+    Returns
+    -------
+    tuple of float or None
+        (gamma_lo, gamma_hi), or None when the closed form is not refused at ``around``.
+
+    Examples
+    --------
+    >>> from dualspin import load_case, kbm
+    >>> band = kbm.resonance_band(load_case("config/cases/paper_eq63.yaml"))
+    >>> [round(g, 3) for g in band]
+    [0.874, 1.134]
     """
     if not (is_number(around) and np.isfinite(around) and around > 0):
         raise ParameterError("around", f"must be a number > 0, got {around!r}")
@@ -135,6 +167,47 @@ def solve_case(case: Case, variant: str = "derived",
       evaluates it anyway.
 
     ``opt_in`` of the error names the keyword that would evaluate it (None: nothing does).
+
+    Parameters
+    ----------
+    case : Case
+        The case (:func:`~dualspin.load_case`).
+    variant : {"printed", "derived", "improved"}, optional
+        As in :func:`dualspin.kbm.solve`.
+    max_first_order : float or None, optional
+        The largest :func:`~dualspin.kbm.first_order_ratio` accepted.
+    allow_near_resonance : bool, optional
+        Evaluate a near-singular case anyway.
+    allow_unmodelled : bool, optional
+        Return the free, undamped solution of a case with rotor torque or beam damping.
+
+    Returns
+    -------
+    KBMSolution
+        Of parameter shape ``()``; its constants and coefficients are barred (Eq 14).
+
+    Raises
+    ------
+    KBMRefusal
+        Naming the case key, for what the closed form does not model.
+    ResonanceRefusal
+        Naming the case key, for a singular or near-singular case (with the band of γ).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dualspin import load_case, kbm
+    >>> sol = kbm.solve_case(load_case("config/cases/paper_eq63.yaml"), "derived")
+    >>> rates = sol.constants["nu_precession"], sol.constants["nu_torsion"]  # Eqs 32-33
+    >>> [round(float(r), 4) for r in rates]
+    [1.0254, 0.2966]
+    >>> series = sol.evaluate(np.linspace(0.0, 200.0, 401))  # Eqs 27-30 on tau <= 200
+    >>> series["wx_bar"].shape
+    (401,)
+    >>> kbm.solve_case(load_case("config/cases/spinup_paper.yaml"))
+    Traceback (most recent call last):
+    ...
+    dualspin.errors.KBMRefusal: rotor_torque: is 5 N m, but the KBM solution assumes a free rotor (T~ = 0 in Eq 10)
     """
     if not allow_unmodelled:
         for key, reason in unmodelled(case):
