@@ -14,6 +14,7 @@ MODULES = (
     "dualspin.model.integrate",
     "dualspin.kbm.closed_form",
     "dualspin.kbm.kernel",
+    "dualspin.kbm.validity",
     "dualspin.analysis.slowflow",
     "dualspin.analysis.peer",
     "dualspin.output.recording",
