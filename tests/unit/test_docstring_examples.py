@@ -13,7 +13,7 @@ MODULES = (
     "dualspin.model.parameters",
     "dualspin.model.integrate",
     "dualspin.kbm.closed_form",
-    "dualspin.kbm.kernel",
+    pytest.param("dualspin.kbm.kernel", marks=pytest.mark.slow),  # compiles the numba loop
     "dualspin.kbm.validity",
     "dualspin.analysis.slowflow",
     "dualspin.analysis.peer",
