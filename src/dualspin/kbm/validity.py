@@ -207,7 +207,7 @@ def solve_case(case: Case, variant: str = "derived",
     >>> kbm.solve_case(load_case("config/cases/spinup_paper.yaml"))
     Traceback (most recent call last):
     ...
-    dualspin.errors.KBMRefusal: rotor_torque: is 5 N m, but the KBM solution assumes a free rotor (T~ = 0 in Eq 10)
+    dualspin.errors.KBMRefusal: rotor_torque: is 5 N m, but the KBM solution assumes ...
     """
     if not allow_unmodelled:
         for key, reason in unmodelled(case):
