@@ -28,6 +28,7 @@ numerical_map:                              # where the closed form holds (full 
   shape_model: box                          # the tip of Eq 62 (20 kg, 100 kg/m^3): gamma crosses 1
   tau_end: 200.0
   dtau: 0.5
+  trust: 1.0e-2                             # relative error below which the closed form is trusted
   record_points: []                         # e.g. [[0.0, -0.25]]: a .rrd per listed map point
 
 validation:

@@ -18,6 +18,7 @@ numerical_map:
   shape_model: box
   tau_end: 40.0
   dtau: 0.5
+  trust: 1.0e-2                             # relative error below which the closed form is trusted
   record_points: [[0.0, -0.25]]
 validation:
   methods: [DOP853, LSODA]

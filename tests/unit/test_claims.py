@@ -16,10 +16,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dualspin.audit.status import Status
 from dualspin.output import claims as C
 from dualspin.output import report
-from dualspin.output.verdict import Verdict
+from dualspin.verdict import Verdict
 
 R, D, NR, INC = Verdict.REPRODUCED, Verdict.DIFFERS, Verdict.NOT_REPRODUCIBLE, Verdict.INCONCLUSIVE
 EQUATIONS = ["7", "8", "9", "10", "11", "15", "16", "17", "18", "19", "21", "22-25", "26",
@@ -90,15 +89,15 @@ def _numerical_map() -> pd.DataFrame:
 
 
 def results() -> dict:
-    checks = [{"equation": e, "status": Status.CONFIRMED, "printed": "A*omega_x",
+    checks = [{"equation": e, "status": Verdict.CONFIRMED, "printed": "A*omega_x",
                "derived": "A*omega_x", "evidence": "same", "effect": "none"} for e in EQUATIONS]
     for c in checks:
         if c["equation"] == "8":
-            c |= {"status": Status.DIFFERS, "printed": "alpha_dot*omega_z",
+            c |= {"status": Verdict.DIFFERS, "printed": "alpha_dot*omega_z",
                   "derived": "omega_x*omega_z", "effect": "neither T + V nor |H| conserved",
                   "formulas": [{"name": "d(T+V)/dt", "expr": "T_tilde*omega_s + A*gamma**2"}]}
         if c["equation"] == "38":
-            c["status"] = Status.INCOMPLETE
+            c["status"] = Verdict.INCOMPLETE
     box = {"model": "box", "inertia": [1.35, 1.08, 1.08], "ratio_paper_over_model": 19.6,
            "ratios_consistent": True, "reproduces_eq63": False, "mass_for_eq63_kg": 119.0,
            "density_for_eq63_kg_m3": 1.15}
@@ -133,11 +132,11 @@ def results() -> dict:
         "integrators": integrators,
         "verdict": {"ok": True, "error_growth": 1.0, "drift_bound": 1e-7, "truth_accuracy": 1e-8},
         "numerical_map": _numerical_map(),
-        "fig_pointing": {"shape_model": "box", "variant": "derived",
+        "pointing_design": {"shape_model": "box", "variant": "derived",
                          "minimum": {"k1": 0.0, "k2": -0.9, "peak_nutation_deg": 0.3376},
                          "local_minima_k2": [], "k2_range": [-0.9, 0.9],
                          "theta_rigid_deg": 0.3377},
-        "fig_validity": {"trust": 0.01},
+        "validity": {"trust": 0.01},
     }
 
 
@@ -149,7 +148,7 @@ def verdict(key: str, res: dict) -> Verdict:
 # -- nothing typed in ---------------------------------------------------------------------
 def test_claims_code_has_no_verdict_status_or_number_literals():
     tree = ast.parse(Path(C.__file__).read_text())
-    words = {str(v) for v in Verdict} | {str(s) for s in Status}
+    words = {str(v) for v in Verdict} | set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Constant) and isinstance(node.value, str):
             assert node.value.strip().lower() not in words, f"literal {node.value!r}"
@@ -190,11 +189,11 @@ def test_equation_groups_follow_the_statuses():
     assert verdict("eqs_15-21", res) == R
     for c in res["checks"]:
         if c["equation"] == "8":
-            c["status"] = Status.CONFIRMED
+            c["status"] = Verdict.CONFIRMED
         if c["equation"] == "16":
-            c["status"] = Status.NOT_CHECKABLE
+            c["status"] = Verdict.NOT_CHECKABLE
         if c["equation"] == "27-34":
-            c["status"] = Status.DIFFERS
+            c["status"] = Verdict.DIFFERS
     assert verdict("eqs_7-11", res) == R
     assert verdict("eqs_15-21", res) == INC
     assert verdict("eqs_22-34", res) == D  # the 27-34 group is counted
@@ -296,10 +295,10 @@ def test_frequencies_far_from_eq37_differ():
 def test_pointing_edge_is_inconclusive_interior_valid_is_reproduced():
     res = results()
     assert verdict("pointing", res) == INC  # argmin on the grid edge
-    res["fig_pointing"]["minimum"]["k2"] = 0.05
-    res["fig_pointing"]["local_minima_k2"] = [0.05]
+    res["pointing_design"]["minimum"]["k2"] = 0.05
+    res["pointing_design"]["local_minima_k2"] = [0.05]
     assert verdict("pointing", res) == R
-    res["fig_pointing"]["minimum"]["k2"] = 0.55  # nearest map point: err_derived 5 % > 1 %
+    res["pointing_design"]["minimum"]["k2"] = 0.55  # nearest map point: err_derived 5 % > 1 %
     assert verdict("pointing", res) == INC
 
 
@@ -349,8 +348,8 @@ def test_markdown_report_is_generated_from_the_data(tmp_path):
     assert "\\tilde{T} \\omega_{s}$" in md  # the effect formula typeset
     assert "as the paper says" not in md
     assert "on the grid's edge" in md  # pointing argmin at k2 = -0.9
-    res["fig_pointing"]["minimum"]["k2"] = 0.05
-    res["fig_pointing"]["local_minima_k2"] = [0.05]
+    res["pointing_design"]["minimum"]["k2"] = 0.05
+    res["pointing_design"]["local_minima_k2"] = [0.05]
     md2 = report.render_markdown(res, paths)
     assert "on the grid's edge" not in md2 and "a design point for pointing" in md2
     counts = report.counts(report.evaluate(C.claims_for(res), res, report.environment()))

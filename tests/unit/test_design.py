@@ -14,6 +14,7 @@ from dualspin.analysis import design as D
 from dualspin.cli import main
 from dualspin.model.integrate import time_grid
 from dualspin.model.scaling import barred, barred_initial
+from dualspin.verdict import CHECK_VERDICTS
 
 REPO = Path(__file__).resolve().parents[2]
 PAPER = REPO / "config/cases/paper_eq63.yaml"
@@ -97,7 +98,7 @@ def test_design_paper_case_minimum_on_k1_0_confirmed(paper_design):
         assert (paper_design / name).stat().st_size > 0
     grid = pd.read_parquet(paper_design / "design_grid.parquet")
     assert len(grid) == 49 and set(D.OBJECTIVES) <= set(grid.columns)
-    assert res["best"]["rms_wx"]["verdict"] in D.VERDICTS
+    assert res["best"]["rms_wx"]["verdict"] in CHECK_VERDICTS
 
 
 @pytest.mark.slow  # numba compile (maps, batch integrator)
@@ -169,7 +170,7 @@ def test_design_claim_verdict_follows_the_full_equations():
 
     from dualspin.output.claims import DESIGN_CLAIM
     from dualspin.output.report import fix, num, pct
-    from dualspin.output.verdict import Verdict
+    from dualspin.verdict import Verdict
 
     check = DESIGN_CLAIM.check
     assert check({"design": _design_result("refuted", "confirmed")}).verdict == Verdict.REPRODUCED

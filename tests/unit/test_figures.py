@@ -8,8 +8,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from dualspin.analysis.pointing import least_nutation_on_cut
+from dualspin.analysis.validation import trust_summary
 from dualspin.errors import ParameterError
-from dualspin.output import figures
+from dualspin.model.parameters import load_case
+from dualspin.output.figures import epsilon, fig3, fig4, fig5_8, pointing, style, validity
 
 K = np.linspace(-0.8, 0.8, 9)  # contains k1 = 0 exactly; k2 = -0.2 is nearest the paper's -0.25
 VARIANTS = ("printed", "derived", "improved")
@@ -147,9 +150,9 @@ def _render(tmp_path, name, func, *args, **kw):
 
 
 def test_fig3(tmp_path, map_df):
-    res = _render(tmp_path, "fig3", figures.fig3, map_df, "box", "derived")
+    res = _render(tmp_path, "fig3", fig3.fig3, map_df, "box", "derived")
     valid = map_df[(map_df["variant"] == "derived") & (map_df["flags"] == "")]["rms_wx"]
-    assert res["clip"] == pytest.approx(figures.CLIP_MEDIAN_MULTIPLE * valid.median(), rel=1e-12)
+    assert res["clip"] == pytest.approx(fig3.CLIP_MEDIAN_MULTIPLE * valid.median(), rel=1e-12)
     assert res["n_clipped"] == int((valid > res["clip"]).sum())
     assert res["rms_max"] == pytest.approx(valid.max(), rel=1e-12)
     assert res["resonances_drawn"] == ["gamma=1", "3gamma=1"]
@@ -158,14 +161,14 @@ def test_fig3(tmp_path, map_df):
 
 
 def test_fig3_clip_option(tmp_path, map_df):
-    res = figures.fig3(map_df, "box", "printed", tmp_path / "a.pdf", tmp_path / "a.png", clip=0.2)
+    res = fig3.fig3(map_df, "box", "printed", tmp_path / "a.pdf", tmp_path / "a.png", clip=0.2)
     assert res["clip"] == 0.2 and res["clip_rule"] == "given"
     with pytest.raises(ParameterError, match="clip"):
-        figures.fig3(map_df, "box", "printed", tmp_path / "b.pdf", tmp_path / "b.png", clip=0.0)
+        fig3.fig3(map_df, "box", "printed", tmp_path / "b.pdf", tmp_path / "b.png", clip=0.0)
 
 
 def test_fig4_nearest_minimum(tmp_path, cut_df):
-    res = _render(tmp_path, "fig4", figures.fig4, cut_df, MINIMA, "box", "derived")
+    res = _render(tmp_path, "fig4", fig4.fig4, cut_df, MINIMA, "box", "derived")
     assert res["nearest_minimum"] == MINIMA["minima"][1]  # k2 = -0.19, not printed's -0.25
     assert res["minima_k2"] == [-0.6, -0.19, 0.5]
     assert res["paper_k2"] == -0.25
@@ -177,7 +180,7 @@ def test_fig4_resonance_crossing(tmp_path, cut_df):
     cut = cut_df.copy()
     # gamma = 1 on the sample k2 = 0.3; 3 gamma = 1 at k2 = 0.3 - 1/3, between samples
     cut["gamma"] = 1.0 + 2.0 * (cut["k2"] - 0.3)
-    res = figures.fig4(cut, MINIMA, "box", "derived", tmp_path / "c.pdf", tmp_path / "c.png",
+    res = fig4.fig4(cut, MINIMA, "box", "derived", tmp_path / "c.pdf", tmp_path / "c.png",
                        others=False, logy=False)
     assert res["resonance_k2"]["gamma=1"] == pytest.approx([0.3], abs=1e-12)
     assert res["resonance_k2"]["3gamma=1"] == pytest.approx([0.3 - 1 / 3], abs=1e-12)
@@ -187,26 +190,35 @@ def test_fig4_resonance_crossing(tmp_path, cut_df):
 def test_fig4_rejects_off_axis_cut(tmp_path, cut_df):
     bad = cut_df.assign(k1=0.1)
     with pytest.raises(ParameterError, match="k1"):
-        figures.fig4(bad, MINIMA, "box", "derived", tmp_path / "d.pdf", tmp_path / "d.png")
+        fig4.fig4(bad, MINIMA, "box", "derived", tmp_path / "d.pdf", tmp_path / "d.png")
 
 
-def test_fig_validity(tmp_path, num_df, map_df):
-    res = _render(tmp_path, "val", figures.fig_validity, num_df, map_df, "box")
-    v = res["variants"]
+def test_trust_summary(num_df):
+    s = trust_summary(num_df, "box", 1e-2)
+    v = s["variants"]
     # err_derived = 10^(-3 + 2 (k1 + 0.8)/1.6): below 1e-2 for k1 < 0, i.e. 4 of 9 columns;
     # the failed point (k1 = k2 = -0.8) is excluded from the 80 valid points
     assert v["derived"]["frac_trusted"] == pytest.approx(35 / 80)
     assert v["improved"]["frac_trusted"] == 1.0 and v["unperturbed"]["frac_trusted"] == 0.0
     assert v["derived"]["err_at_paper"] == pytest.approx(1e-2, rel=1e-12)  # k1 = 0 column
-    assert res["paper_grid_point"] == {"k1": 0.0, "k2": pytest.approx(-0.2)}
+    assert s["paper_grid_point"] == {"k1": 0.0, "k2": pytest.approx(-0.2)}
     assert v["printed"]["max_err"] == pytest.approx(0.05)
-    assert res["n_failed"] == 1
+    assert s["n_failed"] == 1 and s["trust"] == 1e-2
+    assert trust_summary(num_df, "box", 0.5)["variants"]["derived"]["frac_trusted"] == 1.0
+    with pytest.raises(ParameterError, match="numerical_map.trust"):
+        trust_summary(num_df, "box", 0.0)
+
+
+def test_fig_validity(tmp_path, num_df, map_df):
+    res = _render(tmp_path, "val", validity.fig_validity, num_df, map_df,
+                  trust_summary(num_df, "box", 1e-2))
+    assert res["shaded_failed"] == 1 and res["trust"] == 1e-2
     assert res["resonances_drawn"] == ["gamma=1", "3gamma=1"]
 
 
 @pytest.mark.parametrize("variable", ["wx_bar", "wz_bar"])
 def test_fig5_8(tmp_path, pc_df, variable):
-    res = _render(tmp_path, variable, figures.fig5_8, pc_df, variable)
+    res = _render(tmp_path, variable, fig5_8.fig5_8, pc_df, variable)
     tau = pc_df["tau"].to_numpy()
     expect = np.max(np.abs(np.sin(0.5 * tau + 0.1)))
     assert res["max_abs_err"]["printed"] == pytest.approx(2e-2 * expect, rel=1e-9)
@@ -218,51 +230,63 @@ def test_fig5_8(tmp_path, pc_df, variable):
 
 
 def test_fig5_8_window_and_bad_variable(tmp_path, pc_df):
-    res = figures.fig5_8(pc_df, "alpha_bar", tmp_path / "e.pdf", tmp_path / "e.png", tau_max=20,
+    res = fig5_8.fig5_8(pc_df, "alpha_bar", tmp_path / "e.pdf", tmp_path / "e.png", tau_max=20,
                          solutions=("derived", "improved"))
     assert res["tau_max"] == pytest.approx(20.0) and res["figure"] == 8
     assert set(res["max_abs_err"]) == {"derived", "improved"}
     with pytest.raises(ParameterError, match="variable"):
-        figures.fig5_8(pc_df, "omega", tmp_path / "f.pdf", tmp_path / "f.png")
+        fig5_8.fig5_8(pc_df, "omega", tmp_path / "f.pdf", tmp_path / "f.png")
 
 
 def test_fig_epsilon(tmp_path, eps_tables):
     eps_df, slopes_df = eps_tables
-    res = _render(tmp_path, "eps", figures.fig_epsilon, eps_df, slopes_df)
+    res = _render(tmp_path, "eps", epsilon.fig_epsilon, eps_df, slopes_df)
     assert res["slopes"]["fixed"]["derived"] == pytest.approx(2.01)
     assert res["slopes"]["inverse_eps"]["derived"] == pytest.approx(1.01)
     assert res["slopes"]["inverse_eps"]["printed"] == pytest.approx(0.01)
-    assert set(res["slopes"]["fixed"]) == set(figures.APPROXIMATIONS)
+    assert set(res["slopes"]["fixed"]) == set(style.APPROXIMATIONS)
+
+
+def test_least_nutation_on_cut(nut_df):
+    case = load_case("config/cases/paper_eq63.yaml")
+    point = least_nutation_on_cut(nut_df, case, "box", "derived")
+    # peak = 0.3 + (k2 - 0.2)^2 + 0.1 k1^2: minimum on k1 = 0 at the grid point k2 = 0.2
+    assert point["minimum"] == {"k1": 0.0, "k2": pytest.approx(0.2), "peak_nutation_deg":
+                                pytest.approx(0.3)}
+    assert point["local_minima_k2"] == [pytest.approx(0.2)]
+    assert point["k2_range"] == [pytest.approx(-0.8), pytest.approx(0.8)]
+    assert point["theta_rigid_deg"] == pytest.approx(0.3377, abs=1e-4)
+    tilted = nut_df.assign(peak_nutation_deg=nut_df["peak_nutation_deg"] - 2.0 * nut_df["k2"])
+    edge = least_nutation_on_cut(tilted, case, "box", "derived")
+    assert edge["minimum"]["k2"] == pytest.approx(0.8) and edge["local_minima_k2"] == []
 
 
 def test_fig_pointing(tmp_path, pc_df, nut_df, map_df):
-    res = _render(tmp_path, "pt", figures.fig_pointing, pc_df, nut_df, "box", "derived",
-                  map_df=map_df)
-    # peak = 0.3 + (k2 - 0.2)^2 + 0.1 k1^2: minimum on k1 = 0 at the grid point k2 = 0.2
-    assert res["minimum"] == {"k1": 0.0, "k2": pytest.approx(0.2), "peak_nutation_deg":
-                              pytest.approx(0.3)}
-    assert res["local_minima_k2"] == [pytest.approx(0.2)]
+    point = least_nutation_on_cut(nut_df, load_case("config/cases/paper_eq63.yaml"), "box",
+                                  "derived")
+    res = _render(tmp_path, "pt", pointing.fig_pointing, pc_df, nut_df, point, map_df=map_df)
     assert res["resonances_drawn"] == ["gamma=1", "3gamma=1"]
-    assert res["theta_rigid_deg"] == pytest.approx(0.3377)
-    assert res["theta_max_derived_deg"] == pytest.approx(0.351)
+    assert res["shape_model"] == "box" and res["variant"] == "derived"
 
 
 def test_bad_inputs(tmp_path, map_df, pc_df):
     with pytest.raises(ParameterError, match="rms_wx"):
-        figures.fig3(map_df.drop(columns="rms_wx"), "box", "derived", tmp_path / "g.pdf",
+        fig3.fig3(map_df.drop(columns="rms_wx"), "box", "derived", tmp_path / "g.pdf",
                      tmp_path / "g.png")
     with pytest.raises(ParameterError, match="no rows"):
-        figures.fig3(map_df, "sphere", "derived", tmp_path / "g.pdf", tmp_path / "g.png")
+        fig3.fig3(map_df, "sphere", "derived", tmp_path / "g.pdf", tmp_path / "g.png")
     with pytest.raises(ParameterError, match="duplicate"):
-        figures.fig_pointing(pc_df, map_df.assign(peak_nutation_deg=1.0, variant="derived"),
-                             "box", "derived", tmp_path / "g.pdf", tmp_path / "g.png")
+        pointing.fig_pointing(pc_df, map_df.assign(peak_nutation_deg=1.0, variant="derived"),
+                              {"shape_model": "box", "variant": "derived",
+                               "minimum": {"k1": 0.0, "k2": 0.0}}, tmp_path / "g.pdf",
+                              tmp_path / "g.png")
     with pytest.raises(ParameterError, match="out_png"):
-        figures.fig5_8(pc_df, "wx_bar", tmp_path / "g.pdf", tmp_path / "g.svg")
+        fig5_8.fig5_8(pc_df, "wx_bar", tmp_path / "g.pdf", tmp_path / "g.svg")
     assert list(tmp_path.iterdir()) == []  # nothing written, not even the PDF
 
 
 def test_style_does_not_leak(tmp_path, pc_df):
     before = dict(matplotlib.rcParams)
-    figures.fig5_8(pc_df, "wy_bar", tmp_path / "h.pdf", tmp_path / "h.png")
+    fig5_8.fig5_8(pc_df, "wy_bar", tmp_path / "h.pdf", tmp_path / "h.png")
     assert dict(matplotlib.rcParams) == before
-    assert figures.STYLE.is_file()
+    assert style.STYLE.is_file()

@@ -89,7 +89,7 @@ def test_resonance_passage_conserves_action_when_slow(paper):
 
 def test_report_claims_read_the_study_rows():
     from dualspin.output import claims as C
-    from dualspin.output.verdict import Verdict
+    from dualspin.verdict import Verdict
 
     sink = {c.key: c for c in C.MANEUVER_CLAIMS}["energy_sink"]
     rows = _sink_rows()

@@ -79,7 +79,7 @@ def test_the_blocker_blocks():
     ("dualspin.model.batch", "fast"),
     ("dualspin.audit.paper", "audit"),
     ("dualspin.output.figures", "plots"),
-    ("dualspin.output.figures_peer", "plots"),
+    ("dualspin.output.figures.peer", "plots"),
     ("dualspin.output.recording", "rerun"),
 ])
 def test_optional_part_names_its_extra(module, extra):

@@ -8,7 +8,7 @@ from test_claims import _write, results
 
 from dualspin.output import claims as C
 from dualspin.output import report
-from dualspin.output.verdict import Verdict
+from dualspin.verdict import Verdict
 
 
 def _summary(diff=1.1e-9, peer_error=6.9e-9, own_error=3.1e-10, target=1e-8) -> dict:

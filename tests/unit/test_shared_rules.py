@@ -3,14 +3,18 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from dualspin.analysis import curves, sweep
 from dualspin.io import to_json, write_json
-from dualspin.output import figures, recording
+from dualspin.output import recording
+from dualspin.output.figures import style
 from dualspin.output.solutions import SOLUTIONS
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_local_minimum_rule_flat_bottom_counts_once():
@@ -38,9 +42,9 @@ def test_level_crossings_interpolate_and_bracket():
 
 def test_recordings_use_the_figures_colours_and_labels():
     for name, sol in SOLUTIONS.items():
-        kw = figures._style_kw(name)
+        kw = style.line_style(name)
         assert kw["color"] == sol.color and kw["label"] == sol.label
-        rgb, label = recording._colour(f"kbm_{name}" if name in figures.KBM_VARIANTS else name, 0)
+        rgb, label = recording._colour(f"kbm_{name}" if name in style.KBM_VARIANTS else name, 0)
         assert tuple(rgb) == sol.rgb and label == sol.label
     assert SOLUTIONS["derived"].rgb == (0, 0x72, 0xB2)
 
@@ -63,7 +67,7 @@ def test_nan_flag_is_not_valid():
     from dualspin.errors import ParameterError
 
     with pytest.raises(ParameterError, match="flags"):
-        figures._flag_strings(pd.DataFrame({"flags": ["", None]}))
+        style.flag_strings(pd.DataFrame({"flags": ["", None]}))
 
 
 def test_formulas_typeset_whole_expressions():
@@ -96,3 +100,19 @@ def test_errata_columns_are_typeset_and_whole():
     row = next(line for line in md.splitlines() if line.startswith("| 8 |"))
     assert "…" not in row and row.count("$") == 6  # printed, derived, the effect's formula
     assert "C_{59}" in row and "\\dot{\\alpha}" in row and "a*b_c \\| d" in row
+
+
+def test_every_registered_result_is_an_output_of_its_rule():
+    """RESULTS names each file's rule: that rule must declare the file among its outputs."""
+    import re
+
+    from dualspin.output.results import RESULTS
+
+    text = "".join(p.read_text() for p in sorted((ROOT / "workflow/rules").glob("*.smk")))
+    blocks = dict(re.findall(r"^rule (\w+):\n(.*?)(?=^rule |\Z)", text, re.S | re.M))
+    for name, (rule, path) in RESULTS.items():
+        assert rule in blocks, f"{name}: no rule {rule!r}"
+        outputs = re.findall(r'"([^"]+)"', blocks[rule].split("output:", 1)[1].split("log:", 1)[0])
+        patterns = [re.sub(r"\\\{\w+\\\}", "[^/]+", re.escape(o)) for o in outputs]
+        file = path.replace("<case>", "paper_eq63")
+        assert any(re.fullmatch(q, file) for q in patterns), f"{name}: {file} not made by {rule}"

@@ -241,41 +241,31 @@ def test_snakemake_report_zip(run):
     assert "Error" not in res.stderr.split("Building report")[-1]
 
 
-def test_figure_edit_reruns_only_that_figure(run):
-    def edit(src):
-        head = src.index("def fig4(")
-        body = src.index(":\n", src.index(")", head)) + 2
-        return src[:body] + "    # restyled\n" + src[body:]
+def _restyle(text, function):
+    """``text`` with a comment added at the top of ``function``'s body."""
+    head = text.index(f"def {function}(")
+    body = text.index(":\n", text.index(")", head)) + 2
+    return text[:body] + "    # restyled\n" + text[body:]
 
-    with _edited(run / "src/dualspin/output/figures.py", edit):
-        jobs = smk(run, "-n", "--quiet", "rules").stdout
-    assert "fig4" in jobs and "fig3" not in jobs and "fig5_8" not in jobs
+
+FIGURE_RULES = ("fig3", "fig4", "fig5_8", "fig_validity", "fig_epsilon", "fig_pointing")
+
+
+def test_figure_edit_reruns_only_that_figure(run):
+    path = run / "src/dualspin/output/figures/fig4.py"
+    with _edited(path, lambda src: _restyle(src, "fig4")):
+        jobs = _planned_jobs(smk(run, "-n", "--quiet", "rules").stdout)
+    assert {r for r in jobs if r in FIGURE_RULES} == {"fig4"}
     assert "sweep_chunk" not in jobs and "numerical_map_chunk" not in jobs
 
 
-def test_shared_figure_helper_edit_reruns_the_figures_that_use_it(run):
-    """A helper called by some figure functions only: editing it re-runs just those figures."""
-    import ast
-
-    src = (run / "src/dualspin/output/figures.py").read_text()
-    defs = {
-        n.name: ast.get_source_segment(src, n)
-        for n in ast.parse(src).body
-        if isinstance(n, ast.FunctionDef)
-    }
-    rules = ("fig3", "fig4", "fig5_8", "fig_validity", "fig_epsilon", "fig_pointing")
-    callers = {h: {f for f, body in defs.items() if f != h and f"{h}(" in body} for h in defs}
-    helper = next(h for h, c in callers.items() if c and c < set(rules) and len(c) < len(rules))
-    users = callers[helper]
-
-    def edit(text):
-        head = text.index(f"def {helper}(")
-        body = text.index(":\n", text.index(")", head)) + 2
-        return text[:body] + "    # restyled\n" + text[body:]
-
-    with _edited(run / "src/dualspin/output/figures.py", edit):
+def test_shared_figure_style_edit_reruns_every_figure_and_nothing_else(run):
+    """The style module is imported by every figure module: editing it re-runs each figure
+    rule (and the design rule, which draws), but no rule that computes."""
+    path = run / "src/dualspin/output/figures/style.py"
+    with _edited(path, lambda src: _restyle(src, "save")):
         jobs = _planned_jobs(smk(run, "-n", "--quiet", "rules").stdout)
-    assert {r for r in jobs if r in rules} == users, helper
+    assert set(FIGURE_RULES) <= set(jobs) and "design" in jobs
     assert "sweep_chunk" not in jobs and "comparison" not in jobs
 
 

@@ -7,6 +7,7 @@ from snakemake.utils import validate
 
 from dualspin.errors import ParameterError
 from dualspin.model.parameters import load_case
+from dualspin.output.results import report_inputs
 
 validate(config, schema="../schemas/config.schema.yaml")
 
@@ -65,53 +66,46 @@ _check_cases()
 
 
 LIBRARY = Path(workflow.basedir, "src/dualspin")
-FIGURES_MODULE = LIBRARY / "output/figures.py"
+FIGURES = LIBRARY / "output/figures"
 
 
-def _reached(src, function):
-    """Source of ``function`` in module ``src`` and of all module-level code it can run.
-
-    Every statement that is not a definition counts (imports, constants), and so does every
-    function or class definition reached by name from ``function`` or those statements.
-    """
+def _figure_modules(name):
+    """Module ``name`` of the figures package and the figures modules it imports, transitively."""
     import ast
 
-    tree = ast.parse(src)
-    defs = {
-        n.name: n
-        for n in tree.body
-        if isinstance(n, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef)
-    }
-    if function not in defs:
-        raise ValueError(f"{FIGURES_MODULE.name} has no function {function!r}")
-    keep = [n for n in tree.body if n not in defs.values()] + [defs[function]]
-    todo, seen = list(keep), {function}
+    todo, seen = [name], set()
     while todo:
-        for node in ast.walk(todo.pop()):
-            name = getattr(node, "id", None)
-            if name in defs and name not in seen:
-                seen.add(name)
-                keep.append(defs[name])
-                todo.append(defs[name])
-    keep.sort(key=lambda n: n.lineno)
-    # whole lines of each kept node (ast.get_source_segment re-splits the source per call)
-    lines = src.splitlines(keepends=True)
-    return "".join("".join(lines[n.lineno - 1 : n.end_lineno]) for n in keep)
+        mod = todo.pop()
+        if mod in seen:
+            continue
+        path = FIGURES / f"{mod}.py"
+        if not path.exists():
+            raise ValueError(f"dualspin.output.figures has no module {mod!r}")
+        seen.add(mod)
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module:
+                if node.module.startswith("dualspin.output.figures."):
+                    todo.append(node.module.rsplit(".", 1)[1])
+                elif node.module == "dualspin.output.figures":
+                    todo += [a.name for a in node.names]
+    return sorted(seen)
 
 
-def code_digest(figure=None):
+def code_digest(*figures):
     """Hash of the library code a job runs: in params, so library edits re-run that job.
 
-    Every module counts whole except the figures module, of which only figure rules run a
-    part: with ``figure``, the function of that name and the module-level code it reaches
-    (:func:`_reached`). Editing one figure function so re-runs only the rules that draw it.
+    Every module counts except those of the figures package, of which a job counts the
+    modules it draws with (``figures``: names in dualspin.output.figures) and what they
+    import from the package (:func:`_figure_modules`). Editing one figure module re-runs
+    only the rules that draw with it; editing the shared style re-runs every figure.
     """
     h = hashlib.sha256()
     for p in sorted(LIBRARY.rglob("*.py")):
-        if p != FIGURES_MODULE:
+        if FIGURES not in p.parents:
             h.update(p.read_bytes())
-    if figure is not None:
-        h.update(_reached(FIGURES_MODULE.read_text(), figure).encode())
+    h.update((FIGURES / "__init__.py").read_bytes())
+    for mod in sorted({m for f in figures for m in _figure_modules(f)}):
+        h.update((FIGURES / f"{mod}.py").read_bytes())
     return h.hexdigest()[:16]
 
 

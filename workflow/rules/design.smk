@@ -27,7 +27,7 @@ rule design:
         shape_model=config["figures"]["shape_model"],
         integrator=config["integrator"],
         connect=config["recording"].get("connect") or None,
-        code=PKG_DIGEST,
+        code=code_digest("design"),
     script:
         "../scripts/design.py"
 

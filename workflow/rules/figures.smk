@@ -21,7 +21,7 @@ rule fig3:
         runtime=5,
     params:
         figures=config["figures"],
-        code=code_digest(figure="fig3"),
+        code=code_digest("fig3"),
     script:
         "../scripts/figure.py"
 
@@ -47,7 +47,7 @@ rule fig4:
         runtime=5,
     params:
         figures=config["figures"],
-        code=code_digest(figure="fig4"),
+        code=code_digest("fig4"),
     script:
         "../scripts/figure.py"
 
@@ -76,7 +76,7 @@ rule fig5_8:
         runtime=5,
     params:
         figures=config["figures"],
-        code=code_digest(figure="fig5_8"),
+        code=code_digest("fig5_8"),
     script:
         "../scripts/figure.py"
 
@@ -84,6 +84,7 @@ rule fig5_8:
 rule fig_validity:
     input:
         numerical="results/sweep/numerical_map.parquet",
+        summary="results/sweep/validity.json",
         table="results/sweep/kbm_map.parquet",
         style=STYLE,
     output:
@@ -104,8 +105,7 @@ rule fig_validity:
         runtime=5,
     params:
         figures=config["figures"],
-        code=code_digest(figure="fig_validity"),
-        map_model=config["numerical_map"]["shape_model"],
+        code=code_digest("validity"),
     script:
         "../scripts/figure.py"
 
@@ -133,7 +133,7 @@ rule fig_epsilon:
         runtime=5,
     params:
         figures=config["figures"],
-        code=code_digest(figure="fig_epsilon"),
+        code=code_digest("epsilon"),
     script:
         "../scripts/figure.py"
 
@@ -142,6 +142,7 @@ rule fig_pointing:
     input:
         table=f"results/validation/comparison_{CASE_NAME}_figure.parquet",
         nutation="results/pointing/nutation_map.parquet",
+        design_point="results/pointing/design_point.json",
         style=STYLE,
     output:
         pdf="results/figures/fig_pointing.pdf",
@@ -161,7 +162,7 @@ rule fig_pointing:
         runtime=5,
     params:
         figures=config["figures"],
-        code=code_digest(figure="fig_pointing"),
+        code=code_digest("pointing"),
     script:
         "../scripts/figure.py"
 

@@ -118,7 +118,7 @@ rule fig_maneuver:
         mem_mb=1000,
         runtime=5,
     params:
-        code=PKG_DIGEST,
+        code=code_digest("maneuver"),
     script:
         "../scripts/figure_maneuver.py"
 

@@ -61,7 +61,7 @@ rule fig_peer:
         mem_mb=500,
         runtime=5,
     params:
-        code=PKG_DIGEST,
+        code=code_digest("peer"),
     script:
         "../scripts/peer_figure.py"
 

@@ -25,4 +25,28 @@ rule nutation_map:
         "../scripts/nutation_map.py"
 
 
-ALL_OUTPUTS += ["results/pointing/nutation_map.parquet"]
+rule pointing_design_point:
+    input:
+        case=config["case"],
+        table="results/pointing/nutation_map.parquet",
+    output:
+        json="results/pointing/design_point.json",
+    log:
+        "logs/pointing_design_point.log",
+    conda:
+        "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    params:
+        figures=config["figures"],
+        code=PKG_DIGEST,
+    script:
+        "../scripts/pointing_design_point.py"
+
+
+ALL_OUTPUTS += [
+    "results/pointing/nutation_map.parquet",
+    "results/pointing/design_point.json",
+]

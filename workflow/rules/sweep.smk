@@ -111,8 +111,30 @@ rule numerical_map_gather:
         "../scripts/sweep_gather.py"
 
 
+rule validity_summary:
+    input:
+        table="results/sweep/numerical_map.parquet",
+    output:
+        summary="results/sweep/validity.json",
+    log:
+        "logs/validity_summary.log",
+    conda:
+        "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    params:
+        shape_model=config["numerical_map"]["shape_model"],
+        trust=config["numerical_map"]["trust"],
+        code=PKG_DIGEST,
+    script:
+        "../scripts/validity_summary.py"
+
+
 ALL_OUTPUTS += [
     "results/sweep/kbm_map.parquet",
     "results/sweep/minimum.json",
     "results/sweep/numerical_map.parquet",
+    "results/sweep/validity.json",
 ]

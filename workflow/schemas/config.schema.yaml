@@ -140,6 +140,15 @@ properties:
         description: sample step in tau at which runs and closed forms are compared
         type: number
         exclusiveMinimum: 0
+      trust:
+        description: >-
+          trust level of the closed form: a relative error of omega_x_bar against the full
+          equations below it counts as trusted (the validity map's contour; the pointing
+          claim decides only where the map is below it)
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 1.0e-2
       record_points:
         description: (k1, k2) points of the map that also get a Rerun recording (off when empty)
         type: array

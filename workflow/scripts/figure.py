@@ -1,4 +1,4 @@
-"""Draw one figure: the rule name picks the dualspin.output.figures function and its tables."""
+"""Draw one figure: the rule name picks the dualspin.output.figures module and its tables."""
 
 import json
 import logging
@@ -10,7 +10,7 @@ if TYPE_CHECKING:
 from _common import script_log
 
 from dualspin.io import read_table, write_json
-from dualspin.output import figures
+from dualspin.output.figures import epsilon, fig3, fig4, fig5_8, pointing, validity
 
 with script_log(snakemake):
     inp, out, fig = snakemake.input, snakemake.output, snakemake.params.figures
@@ -18,23 +18,24 @@ with script_log(snakemake):
     files = {"out_pdf": out.pdf, "out_png": out.png}
     rule = snakemake.rule
     if rule == "fig3":
-        info = figures.fig3(read_table(inp.table), model, variant, **files)
+        info = fig3.fig3(read_table(inp.table), model, variant, **files)
     elif rule == "fig4":
         minima = json.loads(open(inp.minimum).read())
-        info = figures.fig4(read_table(inp.table), minima, model, variant, **files)
+        info = fig4.fig4(read_table(inp.table), minima, model, variant, **files)
     elif rule == "fig5_8":
         var = {"5": "wx_bar", "6": "wy_bar", "7": "wz_bar", "8": "alpha_bar"}[snakemake.wildcards.n]
-        info = figures.fig5_8(read_table(inp.table), var, **files)
+        info = fig5_8.fig5_8(read_table(inp.table), var, **files)
     elif rule == "fig_validity":
-        map_model = snakemake.params.map_model
-        info = figures.fig_validity(
-            read_table(inp.numerical), read_table(inp.table), map_model, **files
+        summary = json.loads(open(inp.summary).read())
+        info = validity.fig_validity(
+            read_table(inp.numerical), read_table(inp.table), summary, **files
         )
     elif rule == "fig_epsilon":
-        info = figures.fig_epsilon(read_table(inp.table), read_table(inp.slopes), **files)
+        info = epsilon.fig_epsilon(read_table(inp.table), read_table(inp.slopes), **files)
     elif rule == "fig_pointing":
-        info = figures.fig_pointing(
-            read_table(inp.table), read_table(inp.nutation), model, variant, **files
+        design_point = json.loads(open(inp.design_point).read())
+        info = pointing.fig_pointing(
+            read_table(inp.table), read_table(inp.nutation), design_point, **files
         )
     else:
         raise ValueError(f"no figure for rule {rule!r}")

@@ -1,4 +1,4 @@
-"""Draw one maneuver figure: the name wildcard picks the dualspin.output.figures_maneuver
+"""Draw one maneuver figure: the name wildcard picks the dualspin.output.figures.maneuver
 function and its tables."""
 
 import json
@@ -9,7 +9,7 @@ if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
 from dualspin.io import read_table, write_json
-from dualspin.output import figures_maneuver as fm
+from dualspin.output.figures import maneuver as fm
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 inp, out, name = snakemake.input, snakemake.output, snakemake.wildcards.name

@@ -11,7 +11,7 @@ if TYPE_CHECKING:
 from _common import script_log
 
 from dualspin.io import read_table, write_json
-from dualspin.output.figures_peer import fig_peer
+from dualspin.output.figures.peer import fig_peer
 
 with script_log(snakemake):
     names = [Path(p).stem for p in snakemake.input.summaries]

@@ -42,6 +42,7 @@ from dualspin.errors import KBMRefusal, ParameterError
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import barred, barred_initial, omega_z_prime
 from dualspin.model.shapes import MODEL_NAMES, tip_inertia
+from dualspin.verdict import Verdict
 
 log = logging.getLogger(__name__)
 
@@ -51,8 +52,6 @@ OBJECTIVES = {
     "rms_wx": "RMS of the Omega_x coefficients (Eq 38)",
     "peak_nutation_deg": "peak nutation angle [deg]",
 }
-CONFIRMED, REFUTED, INCONCLUSIVE = "confirmed", "refuted", "inconclusive"
-VERDICTS = (CONFIRMED, REFUTED, INCONCLUSIVE)
 
 
 @dataclass(frozen=True)
@@ -344,10 +343,10 @@ def verdict(values: np.ndarray) -> tuple[str, tuple[int, ...]]:
     """
     v = np.asarray(values, float)
     if not np.all(np.isfinite(v)):
-        return INCONCLUSIVE, ()
+        return Verdict.INCONCLUSIVE, ()
     at = np.unravel_index(int(np.argmin(v)), v.shape)
     inside = all(0 < a < s - 1 for a, s in zip(at, v.shape, strict=True))
-    return (CONFIRMED if inside else REFUTED), tuple(int(a) for a in at)
+    return (Verdict.CONFIRMED if inside else Verdict.REFUTED), tuple(int(a) for a in at)
 
 
 def confirm(case, tip, entries: list[dict], variant, tau, rtol, atol, threads=None) -> None:
@@ -453,7 +452,7 @@ def _best(entries: list[dict], objective: str) -> dict | None:
     """The confirmed minimum with the least full-equation value (any confirmed-or-not if
     none is confirmed), by the full-equation value at its centre."""
     ok = [e for e in entries if np.isfinite(e["full_equations"][objective])]
-    conf = [e for e in ok if e["full_equations"]["verdict"] == CONFIRMED]
+    conf = [e for e in ok if e["full_equations"]["verdict"] == Verdict.CONFIRMED]
     pool = conf or ok
     if not pool:
         return None

@@ -23,8 +23,8 @@ from dualspin.analysis import slowflow as sf
 from dualspin.model import eom
 from dualspin.model.batch import integrate_batch, params_from_cases, until_from_cases, y0_from_cases
 from dualspin.model.parameters import Case
+from dualspin.verdict import Verdict
 
-VERDICTS = ("reproduced", "differs")
 STATEMENTS = {  # the claims the maneuver studies check, by key
     "spinup_flexible_vs_rigid": "the flexible craft's nutation after a spin-up equals the "
     "rigid craft's (Mazzoleni, Hall & Stabb, JGCD 19(1), 1996)",
@@ -113,7 +113,7 @@ def verdict_flexible_vs_rigid(rows: list[dict], tol: float = 0.02) -> dict:
     """(a) flexible and rigid final nutation within ``tol`` (the 2 % of the paper's own
     closed-form-vs-integration criterion) for every torque."""
     diffs = [abs(r["theta_full"] / r["theta_rigid"] - 1.0) for r in rows]
-    return {"verdict": VERDICTS[0] if max(diffs) <= tol else VERDICTS[1],
+    return {"verdict": Verdict.REPRODUCED if max(diffs) <= tol else Verdict.DIFFERS,
             "max_relative_difference": max(diffs), "tolerance": tol}
 
 
@@ -125,7 +125,7 @@ def verdict_averaged_vs_full(rows: list[dict], tol: float = 0.02) -> dict:
     small = by_torque[0]
     within = small["energy_error"] <= tol and small["theta_error"] <= tol
     falls = all(a <= b for a, b in zip(errs, errs[1:], strict=False))
-    return {"verdict": VERDICTS[0] if within and falls else VERDICTS[1],
+    return {"verdict": Verdict.REPRODUCED if within and falls else Verdict.DIFFERS,
             "energy_error_at_smallest_torque": small["energy_error"],
             "theta_error_at_smallest_torque": small["theta_error"],
             "error_falls_with_torque": falls, "tolerance": tol}
@@ -183,7 +183,7 @@ def verdict_energy_sink(rows: list[dict], tol: float = 0.05) -> dict:
     both = {True, False} <= set(expected)
     worst = max(r["time_constant_error"] for r in small)
     ok = signs and both and worst <= tol
-    return {"verdict": VERDICTS[0] if ok else VERDICTS[1], "signs_right": signs,
+    return {"verdict": Verdict.REPRODUCED if ok else Verdict.DIFFERS, "signs_right": signs,
             "decaying_and_growing": both, "max_time_constant_error": worst, "tolerance": tol}
 
 
@@ -265,7 +265,7 @@ def verdict_resonance(rows: list[dict]) -> dict:
     tol = rows[0]["gap"] / rows[0]["torsion_frequency"]
     worst = float(max(abs(r["nutation_share"] - r["landau_zener_share"]) for r in rows))
     flex = max(abs(r["theta_full"] / r["theta_rigid"] - 1.0) for r in rows)
-    return {"verdict": VERDICTS[0] if worst <= tol else VERDICTS[1],
+    return {"verdict": Verdict.REPRODUCED if worst <= tol else Verdict.DIFFERS,
             "max_share_difference": worst, "tolerance": tol,
             "max_flexible_vs_rigid_nutation_difference": flex}
 

@@ -34,6 +34,7 @@ from dualspin.model import eom
 from dualspin.model.integrate import STATE_COLUMNS as STATE
 from dualspin.model.integrate import Integrator, integrate_state
 from dualspin.model.parameters import Case
+from dualspin.verdict import Verdict
 
 RATES = ("omega_x", "omega_y", "omega_z", "omega_s", "alpha_dot")
 RATE_INDEX = [STATE.index(c) for c in RATES]  # columns of RATES in a state array
@@ -357,12 +358,12 @@ def verdict(max_rate_diff: float, peer_error: float, own_error: float, target: f
     """
     values = (max_rate_diff, peer_error, own_error, target)
     if not all(isinstance(v, int | float) and np.isfinite(v) for v in values):
-        return "inconclusive"
+        return Verdict.INCONCLUSIVE
     if max_rate_diff <= target and peer_error < target and own_error < target:
-        return "reproduced"
+        return Verdict.REPRODUCED
     if max_rate_diff > target and max_rate_diff > 3.0 * (peer_error + own_error):
-        return "differs"
-    return "inconclusive"
+        return Verdict.DIFFERS
+    return Verdict.INCONCLUSIVE
 
 
 def own_error(case: Case, t: np.ndarray, integrator: Integrator) -> float:

@@ -180,3 +180,55 @@ def add_pointing_columns(df: pd.DataFrame, case: Case,
     out["pointing_deg"] = np.degrees(pointing_error(H, boresight))
     return out
 
+
+
+def least_nutation_on_cut(nut_df: pd.DataFrame, case: Case, shape_model: str,
+                          variant: str) -> dict:
+    """The design point of the peak-nutation map: its least value along the line k1 = 0.
+
+    Parameters
+    ----------
+    nut_df : pandas.DataFrame
+        The closed form's peak-nutation map (:func:`dualspin.analysis.sweep.nutation_map`):
+        columns k1, k2, shape_model, variant, peak_nutation_deg [deg], flags ('' = valid).
+    case : Case
+        The craft of the map; gives the rigid-tip nutation angle for comparison.
+    shape_model, variant : str
+        The map's tip shape model and KBM variant to read.
+
+    Returns
+    -------
+    dict
+        ``minimum`` (k1, k2 and peak_nutation_deg [deg] of the least valid value on the grid
+        column nearest k1 = 0), ``local_minima_k2`` (interior local minima along that
+        column, :func:`dualspin.analysis.curves.local_minima`), ``k2_range`` (the grid's k2
+        span: a least value on its edge is not a minimum), ``theta_rigid_deg`` (the rigid
+        tip's constant nutation angle [deg], :func:`rigid_nutation_angle`), shape_model and
+        variant.
+    """
+    from dualspin.analysis import curves
+
+    for col in ("k1", "k2", "shape_model", "variant", "peak_nutation_deg", "flags"):
+        if col not in nut_df.columns:
+            raise ParameterError(f"nut_df.{col}", "missing column of the peak-nutation map")
+    sel = nut_df[(nut_df["shape_model"] == shape_model) & (nut_df["variant"] == variant)]
+    if sel.empty:
+        raise ParameterError("nut_df", f"no rows for shape_model {shape_model!r}, "
+                             f"variant {variant!r}")
+    k1 = np.unique(sel["k1"].to_numpy(dtype=float))
+    k1_cut = float(k1[int(np.argmin(np.abs(k1)))])
+    line = sel[sel["k1"] == k1_cut].sort_values("k2")
+    z = np.where(line["flags"].astype(str).to_numpy() == "",
+                 line["peak_nutation_deg"].to_numpy(dtype=float), np.nan)
+    if not np.isfinite(z).any():
+        raise ParameterError("nut_df", f"no valid peak nutation along k1 = {k1_cut:g}")
+    k2 = line["k2"].to_numpy(dtype=float)
+    j = int(np.nanargmin(z))
+    return {
+        "shape_model": shape_model,
+        "variant": variant,
+        "minimum": {"k1": k1_cut, "k2": float(k2[j]), "peak_nutation_deg": float(z[j])},
+        "local_minima_k2": [float(k2[i]) for i in curves.local_minima(z)],
+        "k2_range": [float(sel["k2"].min()), float(sel["k2"].max())],
+        "theta_rigid_deg": float(np.degrees(rigid_nutation_angle(case))),
+    }

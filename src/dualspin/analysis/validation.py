@@ -18,7 +18,7 @@ import pandas as pd
 from scipy.optimize import minimize
 
 from dualspin import kbm
-from dualspin.errors import DualspinError, ValidationFailed
+from dualspin.errors import DualspinError, ParameterError, ValidationFailed
 from dualspin.model.integrate import (
     BARRED_COLUMNS,
     COLUMNS,
@@ -38,6 +38,7 @@ log = logging.getLogger(__name__)
 CONVERGENCE_COLUMNS = ("omega_x", "omega_y", "omega_z", "alpha")  # compared between integrators
 COMPARED_SOLUTIONS = ("numerical", *kbm.VARIANTS, "unperturbed")  # the comparison table's order
 VISUAL_FRACTION = 0.02  # an error below 2 % of the amplitude is invisible at column width
+DEFAULT_TRUST = 1e-2  # trust level of the validity map (config numerical_map.trust)
 
 
 REFERENCE_FACTOR = 100.0  # the reference runs at rtol / 100 of the tightest run it judges
@@ -446,3 +447,59 @@ def map_point_case(
 
     ix, iy, iz = (float(v) for v in tip_inertia(k1, k2, mass, density, model))
     return replace(case.with_tip(ix, iy, iz), name=f"{case.name}_{model}_k1_{k1:g}_k2_{k2:g}")
+
+
+def trust_summary(num_df: pd.DataFrame, shape_model: str, trust: float = DEFAULT_TRUST,
+                  variants=COMPARED_SOLUTIONS[1:]) -> dict:
+    """How much of the tip-shape map the closed form can be trusted on: err below ``trust``.
+
+    Parameters
+    ----------
+    num_df : pandas.DataFrame
+        The validity map (:func:`dualspin.analysis.sweep.numerical_map_chunk`, gathered):
+        columns k1, k2, shape_model, status ('' = the full-equation run succeeded) and
+        err_<variant>, the relative error of omega_x_bar against the full equations.
+    shape_model : str
+        The map's tip shape model.
+    trust : float
+        The trust level: a relative error below it counts as trusted (config
+        ``numerical_map.trust``; default :data:`DEFAULT_TRUST`).
+    variants : sequence of str
+        The solutions to summarise (columns err_<variant>).
+
+    Returns
+    -------
+    dict
+        ``trust``, ``n_failed`` (runs with a status), ``paper_grid_point`` (the grid point
+        nearest the Eq 63 tip, (k1, k2) = (0, -0.25)) and per variant ``frac_trusted``,
+        ``median_err``, ``max_err`` and ``err_at_paper`` over the successful runs.
+    """
+    from dualspin.model.shapes import EQ63_ANCHOR
+
+    if not trust > 0:
+        raise ParameterError("numerical_map.trust", f"must be > 0, got {trust}")
+    missing = [c for c in ("k1", "k2", "shape_model", "status", *(f"err_{v}" for v in variants))
+               if c not in num_df.columns]
+    if missing:
+        raise ParameterError(f"num_df.{missing[0]}", "missing column of the validity map")
+    d = num_df[num_df["shape_model"] == shape_model].sort_values(["k1", "k2"])
+    if d.empty:
+        raise ParameterError("num_df", f"no rows for shape_model {shape_model!r}")
+    k1, k2 = d["k1"].to_numpy(dtype=float), d["k2"].to_numpy(dtype=float)
+    failed = d["status"].astype(str).to_numpy() != ""
+    ik = int(np.argmin(np.hypot(k1 - EQ63_ANCHOR["k1"], k2 - EQ63_ANCHOR["k2"])))
+    out = {"shape_model": shape_model, "trust": float(trust), "n_failed": int(failed.sum()),
+           "paper_grid_point": {"k1": float(k1[ik]), "k2": float(k2[ik])}, "variants": {}}
+    log_trust = float(np.log10(trust))
+    for v in variants:
+        e = np.where(failed, np.nan, d[f"err_{v}"].to_numpy(dtype=float))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lg = np.where(e > 0, np.log10(e), np.nan)
+        lv = lg[np.isfinite(lg)]
+        out["variants"][v] = {
+            "frac_trusted": float(np.mean(lv < log_trust)) if lv.size else float("nan"),
+            "median_err": float(10 ** np.median(lv)) if lv.size else float("nan"),
+            "max_err": float(10 ** np.max(lv)) if lv.size else float("nan"),
+            "err_at_paper": float(10 ** lg[ik]),
+        }
+    return out

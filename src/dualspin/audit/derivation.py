@@ -37,6 +37,7 @@ from dualspin.model.integrate import (
     trajectory_table,
 )
 from dualspin.model.parameters import Case
+from dualspin.verdict import Verdict
 
 COORDINATES = ("omega_x", "omega_y", "omega_z", "rotor", "alpha")
 EQUATION_OF = {"7": "omega_x", "8": "omega_y", "9": "omega_z", "10": "rotor", "11": "alpha"}
@@ -398,11 +399,11 @@ def _eom_checks() -> tuple[dict, ...]:
         nd = nd_of[eq]
         formulas = []
         if not c.residual:
-            status, effect = "confirmed", "none"
+            status, effect = Verdict.CONFIRMED, "none"
             evidence = (f"printed - derived = 0 identically (derived shown with D = I_x - I_z); "
                         f"the printed equation is {form}.")
         else:
-            status = "differs"
+            status = Verdict.DIFFERS
             resid = sp.expand(_display(c.residual))
             orders = "; ".join(f"{term}: {_order(term, coord)}"
                                for term in sorted(sp.Add.make_args(resid), key=str))
@@ -448,11 +449,11 @@ def _nondim_checks() -> tuple[dict, ...]:
         diffs = term_differences(paper[eq], der[eq], barred=True)
         pr_diffs = term_differences(via_pr[eq], paper[eq], True, (f"Eq {dim} scaled", f"Eq {eq}"))
         if not diffs:
-            status = "confirmed"
+            status = Verdict.CONFIRMED
         elif all(r["printed"] == "0" for r in diffs):
-            status = "incomplete"
+            status = Verdict.INCOMPLETE
         else:
-            status = "differs"
+            status = Verdict.DIFFERS
         how = (f"Eq 14 put into the derived {coord} equation, divided by {_SCALE[coord]}, "
                "with I_r(omega_s + omega_z) = A omega_z' and K_y_bar = gamma^2 I_y_bar, "
                "truncated at O(eps) and total degree 2 in (alpha, alpha', alpha'')")

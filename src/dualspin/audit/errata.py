@@ -11,13 +11,13 @@ from __future__ import annotations
 import numpy as np
 
 from dualspin.audit import derivation, formulas
-from dualspin.audit.status import Status
 from dualspin.errors import ValidationFailed
 from dualspin.model import eom
 from dualspin.model.parameters import Case
+from dualspin.verdict import EQUATION_VERDICTS
 
 TIE_TOLERANCE = 1e-10  # relative; both sides are exact formulas evaluated in double precision
-STATUSES = tuple(Status)
+STATUSES = EQUATION_VERDICTS
 
 
 def _random_eom_points(n: int, seed: int):

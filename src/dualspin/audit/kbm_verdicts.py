@@ -13,6 +13,7 @@ from dualspin.audit import derivation_kbm as DK
 from dualspin.audit import paper_kbm as PK
 from dualspin.audit.derivation_kbm import C, I, Ix, Iy, Iz, g
 from dualspin.audit.paper_kbm import a, b, beta_a, beta_x, e
+from dualspin.verdict import Verdict
 
 _W1, _W2 = sp.symbols("w1 w2")  # exp(i beta_x), exp(i beta_a)
 
@@ -106,7 +107,7 @@ _EFFECTS = {
 
 def residual_status(residual: dict) -> str:
     """confirmed when a residual (harmonic -> expression) is empty, else differs."""
-    return "confirmed" if not residual else "differs"
+    return Verdict.CONFIRMED if not residual else Verdict.DIFFERS
 
 
 def form_status(printed: set, derived: set) -> str:
@@ -114,14 +115,14 @@ def form_status(printed: set, derived: set) -> str:
     incomplete when the derivation needs a term the form lacks, differs when the form has a
     term the derivation finds identically zero, else confirmed."""
     if derived - printed:
-        return "incomplete"
-    return "differs" if printed - derived else "confirmed"
+        return Verdict.INCOMPLETE
+    return Verdict.DIFFERS if printed - derived else Verdict.CONFIRMED
 
 
 def ansatz_status(outside: dict, unsolved: str) -> str:
     """Eqs 27-34: confirmed when the O(eps) forcing stays in the ansatz's harmonics and the
     secular conditions fix the rates uniquely (``unsolved`` empty), else differs."""
-    return "confirmed" if not outside and not unsolved else "differs"
+    return Verdict.CONFIRMED if not outside and not unsolved else Verdict.DIFFERS
 
 
 def _term_text(terms) -> str:
@@ -163,7 +164,7 @@ def kbm_checks() -> list[dict]:
          "O(eps^0) residual of Eqs 15, 16, 19, 21 for this form with Eq 26's f_x, f_y (free "
          f"a, b, e, phases): {res0 or 0}. 'omega_z' t' and 'gamma t' are tau and gamma tau "
          "(see OCR_FIXES).", "none")
-    item("26", "confirmed" if ok26 else "differs", PK.eq26(), zo,
+    item("26", Verdict.CONFIRMED if ok26 else Verdict.DIFFERS, PK.eq26(), zo,
          "f_x, f_y solved from the O(eps^0) harmonic balance of Eqs 15-16 at cos/sin psi.",
          "none")
     outside, unsolved = DK.forcing_outside(), DK.unsolved_harmonics()
@@ -182,24 +183,25 @@ def kbm_checks() -> list[dict]:
         status = form_status(p_t, d_t)
         extra = {n: part[n] for n, t in DK.TERMS.items() if t in d_t - p_t}
         item(eq, status, PK.short_term_forms()[key],
-             "same" if status == "confirmed" else
+             "same" if status == Verdict.CONFIRMED else
              f"Eq {eq} + " + " + ".join(f"{n} ({v})" for n, v in extra.items()),
              f"Nonzero terms of the derived solution: {_term_text(d_t)}; of Eq {eq}: "
              f"{_term_text(p_t)}; missing from Eq {eq}: {_term_text(d_t - p_t)}; in Eq {eq} "
              f"but zero: {_term_text(p_t - d_t)}. "
-             + (resid(("16", "s", (0, 1))) if status != "confirmed" else ""),
-             "none" if status == "confirmed" else
+             + (resid(("16", "s", (0, 1))) if status != Verdict.CONFIRMED else ""),
+             "none" if status == Verdict.CONFIRMED else
              "the missing terms vanish with their coefficients (tilde-A1 = 0, e.g. beta_x = "
              "beta_a = 0); otherwise an O(eps) residual and an O(eps) error in the rates.")
     r = DK.rates()
     lt = PK.long_term()
-    item("35", "confirmed" if all(r[k] == 0 for k in ("A1_rate", "B1_rate", "E1_rate"))
-         else "differs", "A1 = B1 = E1 = 0", {k: r[k] for k in ("A1_rate", "B1_rate", "E1_rate")},
+    rates = ("A1_rate", "B1_rate", "E1_rate")
+    item("35", Verdict.CONFIRMED if all(r[k] == 0 for k in rates) else Verdict.DIFFERS,
+         "A1 = B1 = E1 = 0", {k: r[k] for k in rates},
          "secular (resonant) terms: sin(xi) part of the xi solvability condition gives A1 = 0, "
          "sin(psi) part of Eq 19 gives E1 = 0, the constant part of Eq 21 gives B1 = 0.", "none")
     for eq, name in (("36", "xi1"), ("37", "psi1")):
         same = sp.simplify(lt[name] - r[name]) == 0
-        item(eq, "confirmed" if same else "differs", lt[name], sp.factor(r[name]),
+        item(eq, Verdict.CONFIRMED if same else Verdict.DIFFERS, lt[name], sp.factor(r[name]),
              f"removing the resonant cos({'xi' if name == 'xi1' else 'psi'}) forcing; the exact "
              "linearisation about the rigid spin has the same O(eps) frequency shift at e = 0 "
              f"({DK.linear_frequency_shifts()['nu_x1' if name == 'xi1' else 'nu_a1']}).", "none")
@@ -215,7 +217,7 @@ def kbm_checks() -> list[dict]:
         # Omega_x terms enter the sin part of Eq 15 through omega_x', Omega_y terms the cos
         # part of Eq 16 through omega_y': each coefficient reports its own equation's residual
         own = ("15", "s", (1, -2)) if name.startswith("Omega_x") else ("16", "c", (1, -2))
-        item(eq, "confirmed" if same else "differs", p, sp.factor(d),
+        item(eq, Verdict.CONFIRMED if same else Verdict.DIFFERS, p, sp.factor(d),
              "particular solution of the harmonic" + (
                  " (relation between the xi terms of Omega_y and Omega_x)"
                  if eq in ("59", "60") else "") + "." + diff + (" " + note if not same else "")
@@ -223,12 +225,12 @@ def kbm_checks() -> list[dict]:
              "none" if same else _EFFECTS.get(eq, "the printed coefficient is wrong at O(eps)."))
     # Omega_z0 (Eq 45)
     same45 = sp.simplify(hom["Omega_z0"] - raw["Omega_z0"]) == 0
-    item("45", "confirmed" if same45 else "differs", raw["Omega_z0"], hom["Omega_z0"],
+    item("45", Verdict.CONFIRMED if same45 else Verdict.DIFFERS, raw["Omega_z0"], hom["Omega_z0"],
          "Omega_z(0) = 0 solved for the homogeneous constant Omega_z0.", "none")
     # tilde-A0, tilde-A1 (Eqs 47-48)
     for eq, name in (("47", "A0"), ("48", "A1")):
         same = _same(pr[name], der[name])
-        item(eq, "confirmed" if same else "differs", raw[name], hom[name],
+        item(eq, Verdict.CONFIRMED if same else Verdict.DIFFERS, raw[name], hom[name],
              "tilde-A(0) = 0 and the tip rate alpha'(0) solved for the homogeneous A0, A1. "
              f"printed - derived = {sp.factor(sp.simplify(pr[name] - der[name]))}. "
              + _NOTES["47"] + (" Eq 48 is printed as 'A_1' (OCR_FIXES)." if eq == "48" else ""),
@@ -238,7 +240,7 @@ def kbm_checks() -> list[dict]:
     for eq, name, resp in (("49", "Omega_x2", "f_x"), ("50", "Omega_y2", "f_y")):
         d0 = part[name].xreplace({DK.SYMBOLS["A0"]: 0})
         same0 = sp.simplify(pr[name] - d0) == 0
-        status = "incomplete" if same0 else "differs"
+        status = Verdict.INCOMPLETE if same0 else Verdict.DIFFERS
         item(eq, status, pr[name], f"{sp.factor(d0)} + ({resp}/e) A0",
              f"printed - derived particular part = {sp.factor(sp.simplify(pr[name] - d0))}. "
              + _NOTES[eq]
@@ -255,7 +257,7 @@ def kbm_checks() -> list[dict]:
         if eq == "58":
             lit_diff = beta_harmonics(PK.omega_x1_ocr_literal() - structural)
             lit = f" The OCR-literal Eq 58 would differ by {lit_diff} instead."
-        item(eq, "differs" if diff != 0 else "confirmed", raw[name], structural,
+        item(eq, Verdict.DIFFERS if diff != 0 else Verdict.CONFIRMED, raw[name], structural,
              _NOTES["57"] + " Printed - constraint solution (same coefficient symbols, no "
              f"Omega_x6/Omega_y6 terms) = {diff}." + lit
              + " With the derived coefficients the full expressions differ further (Eqs 49-50, "

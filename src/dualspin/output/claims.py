@@ -1,8 +1,9 @@
 """The paper's checkable claims as data: statement, the results read, the check, the sentence.
 
 Each :class:`Claim` quotes or paraphrases the paper (with its Eq / Fig number), names the
-result files and columns it reads (:data:`RESULTS` maps each name to its rule and file), and
-computes an :class:`~dualspin.output.verdict.Outcome` from those numbers with a tolerance that
+result files and columns it reads (:data:`dualspin.output.results.RESULTS` maps each name to
+its rule and file), and
+computes an :class:`~dualspin.verdict.Outcome` from those numbers with a tolerance that
 follows from the method (said in ``tolerance``). Its ``template`` (Jinja2) turns the outcome's
 values into the report's sentence. Nothing here is a verdict, a status or a result typed in:
 a test feeds every claim altered results and sees its verdict flip.
@@ -19,39 +20,14 @@ import numpy as np
 
 from dualspin.analysis import curves, peer
 from dualspin.analysis import maneuver as mv
-from dualspin.analysis.design import CONFIRMED, REFUTED
 from dualspin.analysis.validation import VISUAL_FRACTION
-from dualspin.audit.status import Status
-from dualspin.output.verdict import Outcome, Verdict, worst
-
-RESULTS = {  # name -> (rule, file): every result a claim or the report reads
-    "checks": ("errata", "results/derivation/checks.json"),
-    "eom_audit": ("derive_eom", "results/derivation/eom_audit.json"),
-    "tip_inertia": ("tip_inertia", "results/derivation/tip_inertia.json"),
-    "minimum": ("sweep_cut", "results/sweep/minimum.json"),
-    "cut": ("sweep_cut", "results/sweep/cut_k1_0.parquet"),
-    "fit": ("fit_metrics", "results/validation/fit_metrics.csv"),
-    "fit_long": ("fit_metrics", "results/validation/fit_metrics_long.csv"),
-    "frequencies": ("fit_metrics", "results/validation/frequencies.csv"),
-    "comparison": ("comparison", "results/validation/comparison_<case>_figure.parquet"),
-    "slopes": ("epsilon_study", "results/validation/epsilon_slopes.csv"),
-    "integrators": ("validate_integrators", "results/validation/integrators.csv"),
-    "verdict": ("validate_integrators", "results/validation/integrators_verdict.json"),
-    "numerical_map": ("numerical_map_gather", "results/sweep/numerical_map.parquet"),
-    "fig_pointing": ("fig_pointing", "results/figures/fig_pointing.json"),
-    "fig_validity": ("fig_validity", "results/figures/fig_validity.json"),
-    "peer": ("peer_case", "results/peer/<case>.json"),
-    "maneuver_spin_up": ("maneuver_spin_up", "results/maneuver/spin_up.json"),
-    "maneuver_energy_sink": ("maneuver_energy_sink", "results/maneuver/energy_sink.json"),
-    "maneuver_resonance": ("maneuver_resonance", "results/maneuver/resonance.json"),
-    "design": ("design", "results/design/<case>.json"),
-}
+from dualspin.verdict import Outcome, Verdict, worst
 
 STATUS_VERDICT = {
-    Status.CONFIRMED: Verdict.REPRODUCED,
-    Status.DIFFERS: Verdict.DIFFERS,
-    Status.INCOMPLETE: Verdict.DIFFERS,
-    Status.NOT_CHECKABLE: Verdict.INCONCLUSIVE,
+    Verdict.CONFIRMED: Verdict.REPRODUCED,
+    Verdict.DIFFERS: Verdict.DIFFERS,
+    Verdict.INCOMPLETE: Verdict.DIFFERS,
+    Verdict.NOT_CHECKABLE: Verdict.INCONCLUSIVE,
 }
 
 
@@ -94,8 +70,8 @@ def _equation_check(eqs: str) -> Callable[[Mapping], Outcome]:
 
     def check(results: Mapping) -> Outcome:
         sub = [c for c in results["checks"] if lo <= _first(c["equation"]) <= hi]
-        bad = [c for c in sub if c["status"] != Status.CONFIRMED]
-        verdict = (worst(STATUS_VERDICT[Status(c["status"])] for c in sub) if sub
+        bad = [c for c in sub if c["status"] != Verdict.CONFIRMED]
+        verdict = (worst(STATUS_VERDICT[Verdict(c["status"])] for c in sub) if sub
                    else Verdict.INCONCLUSIVE)  # nothing checked: nothing to say
         return Outcome(verdict, {"n": len(sub), "n_confirmed": len(sub) - len(bad), "bad": bad})
 
@@ -417,14 +393,14 @@ FREQUENCY_CLAIM = Claim(
 
 # -- Conclusions: a design tool for pointing ------------------------------------------------
 def _pointing_check(results: Mapping) -> Outcome:
-    info = results["fig_pointing"]
+    info = results["pointing_design"]
     m = info["minimum"]
     lo, hi = info["k2_range"]
     edge = m["k2"] in (lo, hi)
     num = results["numerical_map"]
     if "shape_model" in num:
         num = num[num.shape_model == info["shape_model"]]
-    trust = float(results["fig_validity"]["trust"])
+    trust = float(results["validity"]["trust"])
     col = f"err_{info['variant']}"
     k1_gap = (num.k1 - m["k1"]).abs()
     on_cut = num[k1_gap == k1_gap.min()] if len(num) else num
@@ -450,8 +426,8 @@ POINTING_CLAIM = Claim(
     "parameter space, a design tool' for accurate pointing; here the least peak nutation along "
     "k1 = 0",
     paper="a minimum of the perturbation as a design point",
-    reads=("fig_pointing: minimum, k2_range, local_minima_k2, theta_rigid_deg",
-           "numerical_map: k1, k2, err_<variant>", "fig_validity: trust"),
+    reads=("pointing_design: minimum, k2_range, local_minima_k2, theta_rigid_deg",
+           "numerical_map: k1, k2, err_<variant>", "validity: trust"),
     tolerance="decided only where the validity map (the full equations against the closed "
     "form) has a point within one map spacing whose error is below the map's trust level; a "
     "least value on the edge of the grid is not a minimum",
@@ -536,10 +512,10 @@ def _design_check(results: Mapping) -> Outcome:
             for m in on_cut]
     words = {r["verdict"] for r in rows}
     values = {"rows": rows, "tip": d["tip"], "radius": d["basin_radius"],
-              "design_points": [r for r in rows if r["verdict"] == CONFIRMED]}
-    if CONFIRMED in words:
+              "design_points": [r for r in rows if r["verdict"] == Verdict.CONFIRMED]}
+    if Verdict.CONFIRMED in words:
         return Outcome(Verdict.REPRODUCED, values)
-    if words == {REFUTED}:
+    if words == {Verdict.REFUTED}:
         return Outcome(Verdict.DIFFERS, values)
     return Outcome(Verdict.INCONCLUSIVE, values)
 

@@ -20,11 +20,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from dualspin.audit.status import Status
 from dualspin.errors import missing_extra
 from dualspin.io import read_table
 from dualspin.output import claims as C
-from dualspin.output.verdict import Outcome, Verdict
+from dualspin.output.results import RESULTS
+from dualspin.verdict import Outcome, Verdict
 
 try:
     import jinja2
@@ -46,9 +46,10 @@ class Row:
 
 
 def load_results(paths: Mapping, config: dict) -> dict:
-    """Every result named in both ``paths`` and :data:`claims.RESULTS`, loaded; plus config."""
+    """Every result named in both ``paths`` and :data:`~dualspin.output.results.RESULTS`,
+    loaded; plus config."""
     out = {"config": config}
-    for name in C.RESULTS:
+    for name in RESULTS:
         if name not in paths:
             continue
         if name == "peer":  # one summary per case compared with Basilisk
@@ -140,14 +141,15 @@ def environment() -> jinja2.Environment:
 def evaluate(claims: list[C.Claim], results: Mapping, env: jinja2.Environment,
              paths: Mapping | None = None) -> list[Row]:
     """Check every claim and render its sentence; files are named as the caller gave them
-    when relative (the pipeline's layout), else by their place in :data:`claims.RESULTS`."""
+    when relative (the pipeline's layout), else by their place in
+    :data:`~dualspin.output.results.RESULTS`."""
     rows = []
     for claim in claims:
         outcome = claim.check(results)
         sentence = env.from_string(claim.template).render(**outcome.values)
         sources = []
         for name in claim.results_read:
-            rule, file = C.RESULTS[name]
+            rule, file = RESULTS[name]
             if claim.case is not None:
                 file = file.replace("<case>", claim.case)
             given = (paths or {}).get(name, file)
@@ -199,7 +201,7 @@ def context(results: Mapping, rows: list[Row], paths: Mapping) -> dict:
     cut = results["cut"]
     anchored = cut[(cut.shape_model == "eq63_anchored") & cut.gamma.notna()]
     tip = results["tip_inertia"]
-    trust = float(results["fig_validity"]["trust"])
+    trust = float(results["validity"]["trust"])
     root = Path(paths["rrd_root"]).parent
     return {
         "rows": rows,
@@ -209,7 +211,7 @@ def context(results: Mapping, rows: list[Row], paths: Mapping) -> dict:
         "figures": cfg["figures"],
         "paper_case": cfg["paper_case"],
         "checks": results["checks"],
-        "not_confirmed": [c for c in results["checks"] if c["status"] != Status.CONFIRMED],
+        "not_confirmed": [c for c in results["checks"] if c["status"] != Verdict.CONFIRMED],
         "drift": drift,
         "drift_bound": float(verdict["drift_bound"]),
         "tip": tip,

@@ -68,11 +68,11 @@ def guard_numerical(points: int, samples: int, key: str) -> None:
 def run_design(case: Case, tip, spec: dict, variant: str, integrator: Integrator,
                paths: DesignPaths, live=None, threads: int | None = None) -> dict:
     """Search, confirm and write every output; the best design's recording spans the window."""
-    from dualspin.output import figures
+    from dualspin.output.figures.design import fig_design
 
     result, grid = design_mod.design(case, tip, spec, variant, vars(integrator), threads)
     write_table(grid, paths.grid, key="grid")
-    figures.fig_design(grid, result, paths.pdf, paths.png)
+    fig_design(grid, result, paths.pdf, paths.png)
     best = design_mod.best_case(case, tip, result)
     result["recording"] = None
     if paths.rrd is not None and best is not None:
@@ -93,8 +93,12 @@ def run_map(case: Case, tip, k1: dict, k2: dict, cut_n: int, variant: str, out_d
             numerical: dict | None = None, integrator: Integrator | None = None,
             threads: int | None = None) -> dict:
     """The KBM map (Fig 3), its k1 = 0 cut (Fig 4) and, with ``numerical`` ({n, tau_end,
-    dtau}), the full-equation validity map, for one case and tip family."""
-    from dualspin.output import figures
+    dtau}), the full-equation validity map and its trust summary, for one case and tip
+    family."""
+    from dualspin.analysis.validation import trust_summary
+    from dualspin.output.figures.fig3 import fig3
+    from dualspin.output.figures.fig4 import fig4
+    from dualspin.output.figures.validity import fig_validity
 
     integrator = integrator or Integrator()
     out = Path(out_dir)
@@ -111,9 +115,8 @@ def run_map(case: Case, tip, k1: dict, k2: dict, cut_n: int, variant: str, out_d
         "case": case.name,
         "tip": {**shape, "model": tip.model},
         "variant": variant,
-        "fig3": figures.fig3(map_df, tip.model, variant, out / "fig3.pdf", out / "fig3.png"),
-        "fig4": figures.fig4(cut_df, minima, tip.model, variant, out / "fig4.pdf",
-                             out / "fig4.png"),
+        "fig3": fig3(map_df, tip.model, variant, out / "fig3.pdf", out / "fig3.png"),
+        "fig4": fig4(cut_df, minima, tip.model, variant, out / "fig4.pdf", out / "fig4.png"),
     }
     if numerical is not None:
         n = numerical["n"]
@@ -122,8 +125,8 @@ def run_map(case: Case, tip, k1: dict, k2: dict, cut_n: int, variant: str, out_d
         num = sweep.numerical_map_chunk(case, spec, nspec, integrator.rtol, integrator.atol,
                                         1, 1, threads=threads)
         write_table(num, out / "numerical_map.parquet", key="--out-dir")
-        info["fig_validity"] = figures.fig_validity(num, map_df, tip.model,
-                                                    out / "fig_validity.pdf",
-                                                    out / "fig_validity.png")
+        info["validity"] = trust_summary(num, tip.model)
+        info["fig_validity"] = fig_validity(num, map_df, info["validity"],
+                                            out / "fig_validity.pdf", out / "fig_validity.png")
     write_json(info, out / "map.json")
     return info

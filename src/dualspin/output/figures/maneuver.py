@@ -1,6 +1,6 @@
 """Figures of the maneuvers beyond the paper (spin-up, energy sink, resonance passage).
 
-Same conventions as :mod:`dualspin.output.figures` (package style, one look per solution,
+Same conventions as :mod:`dualspin.output.figures.style` (package style, one look per solution,
 PDF + PNG with reproducible bytes): the full equations are the "numerical" look, the
 averaged flow uses the "derived" look (it is built on the derived solution's linear mode),
 the locked-tip craft the "unperturbed" one (labelled rigid).
@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from dualspin.output.figures import DOUBLE_COLUMN, _require, _save, _style_kw, _styled
+from dualspin.output.figures.style import DOUBLE_COLUMN, line_style, require_columns, save, styled
 
 LOOKS = {  # maneuver solution -> (look of dualspin.output.solutions, label)
     "full": ("numerical", "full equations"),
@@ -23,17 +23,17 @@ LOOKS = {  # maneuver solution -> (look of dualspin.output.solutions, label)
 
 def _kw(name: str, **over) -> dict:
     look, label = LOOKS[name]
-    return {k: v for k, v in _style_kw(look, label=label).items() if k != "zorder"} | over
+    return {k: v for k, v in line_style(look, label=label).items() if k != "zorder"} | over
 
 
-@_styled
+@styled
 def fig_energy_momentum(paths: pd.DataFrame, curves: pd.DataFrame, out_pdf, out_png) -> dict:
     """(a) E against h_a at the craft's |H| with the rigid gyrostat's steady spins (H along
     +z, along -z, and the oblique family where it exists), the spin-up paths on it; (b) the
     nutation energy E - E_0(|H|, h_a) along the paths: full, averaged, rigid."""
-    _require(paths, ("torque", "h_a", "energy", "nutation_energy", "nutation_energy_slow",
+    require_columns(paths, ("torque", "h_a", "energy", "nutation_energy", "nutation_energy_slow",
                      "nutation_energy_rigid"), "paths")
-    _require(curves, ("h_a", "E_plus", "E_minus", "E_oblique"), "curves")
+    require_columns(curves, ("h_a", "E_plus", "E_minus", "E_oblique"), "curves")
     fig = Figure(figsize=(DOUBLE_COLUMN, 2.8))
     a, b = fig.subplots(1, 2)
     for col, label, ls in (("E_plus", r"steady spin, $H_z = +|H|$", "-"),
@@ -59,15 +59,15 @@ def fig_energy_momentum(paths: pd.DataFrame, curves: pd.DataFrame, out_pdf, out_
     b.set_ylabel(r"nutation energy $E - E_0$ (J)")
     b.legend(fontsize=6)
     b.set_title("(b) nutation energy along the spin-up", loc="left")
-    _save(fig, out_pdf, out_png)
+    save(fig, out_pdf, out_png)
     return {"torques": torques}
 
 
-@_styled
+@styled
 def fig_nutation_envelope(series: pd.DataFrame, rows: list[dict], out_pdf, out_png) -> dict:
     """Nutation angle against time for each craft at its largest damping ratio: the full
     equations and the averaged (energy-sink) prediction, decaying and growing."""
-    _require(series, ("craft", "zeta", "t", "theta", "theta_slow"), "series")
+    require_columns(series, ("craft", "zeta", "t", "theta", "theta_slow"), "series")
     crafts = list(dict.fromkeys(series.craft))
     fig = Figure(figsize=(DOUBLE_COLUMN, 2.6))
     axes = np.atleast_1d(fig.subplots(1, len(crafts)))
@@ -86,11 +86,11 @@ def fig_nutation_envelope(series: pd.DataFrame, rows: list[dict], out_pdf, out_p
         ax.set_ylabel(r"nutation $\theta$ (deg)")
         ax.legend(fontsize=6)
         out[craft] = {"zeta": float(zeta), "trend": trend}
-    _save(fig, out_pdf, out_png)
+    save(fig, out_pdf, out_png)
     return out
 
 
-@_styled
+@styled
 def fig_spinup_torque(rows: list[dict], out_pdf, out_png) -> dict:
     """(a) rms nutation after the spin-up against the torque: full, averaged, rigid;
     (b) relative error of the averaged flow's final nutation energy and angle."""
@@ -111,16 +111,16 @@ def fig_spinup_torque(rows: list[dict], out_pdf, out_png) -> dict:
     b.set_ylabel("relative error, averaged vs full")
     b.legend(fontsize=6)
     b.set_title("(b) error of the averaged flow", loc="left")
-    _save(fig, out_pdf, out_png)
+    save(fig, out_pdf, out_png)
     return {"torques": [float(v) for v in T]}
 
 
-@_styled
+@styled
 def fig_resonance(series: pd.DataFrame, rows: list[dict], out_pdf, out_png) -> dict:
     """(a) tip angle alpha(t) through the gamma = 1 passage, slowest and fastest spin-up;
     (b) share of the modal action left nutation-like against the sweep rate d(omega_z')/dt,
     measured and Landau-Zener."""
-    _require(series, ("torque", "t", "alpha", "theta"), "series")
+    require_columns(series, ("torque", "t", "alpha", "theta"), "series")
     d = pd.DataFrame(rows).sort_values("sweep_rate")
     fig = Figure(figsize=(DOUBLE_COLUMN, 2.6))
     a, b = fig.subplots(1, 2)
@@ -146,5 +146,5 @@ def fig_resonance(series: pd.DataFrame, rows: list[dict], out_pdf, out_png) -> d
     b.set_ylim(-0.05, 1.05)
     b.legend(fontsize=6)
     b.set_title("(b) what the passage leaves", loc="left")
-    _save(fig, out_pdf, out_png)
+    save(fig, out_pdf, out_png)
     return {"gap": gap}

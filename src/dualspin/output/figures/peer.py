@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+from matplotlib.figure import Figure
 
-from dualspin.output.figures import DOUBLE_COLUMN, Figure, _save, _styled
+from dualspin.output.figures.style import DOUBLE_COLUMN, save, styled
 
 RATE_STYLES = {  # difference column -> (label, Okabe-Ito colour)
     "d_omega_x": (r"$\omega_x$", "#0072B2"),
@@ -17,7 +18,7 @@ RATE_STYLES = {  # difference column -> (label, Okabe-Ito colour)
 TINY = 1e-18  # floor of the log axis: an exact zero difference is drawn at this level
 
 
-@_styled
+@styled
 def fig_peer(tables: dict[str, pd.DataFrame], summaries: dict[str, dict], out_pdf, out_png):
     """|Basilisk - dualspin| of the rates vs t per case (left panels) and the max rate change
     between successive Basilisk refinements (right). Returns the plotted maxima per case."""
@@ -45,5 +46,5 @@ def fig_peer(tables: dict[str, pd.DataFrame], summaries: dict[str, dict], out_pd
         info[name] = {"max_rate_diff": s["max_rate_diff"], "verdict": s["verdict"]}
     axes[-1][0].set_xlabel(r"$t$ [s]")
     axes[0][0].legend(ncol=3, fontsize="x-small", loc="lower right")
-    _save(fig, out_pdf, out_png)
+    save(fig, out_pdf, out_png)
     return info
