@@ -110,9 +110,9 @@ def test_live_destinations_are_checked():
 
 
 def test_spawn_without_display_is_one_line(monkeypatch, tmp_path, capsys):
-    from dualspin.output import recording
+    from dualspin.output.recording import live
 
-    monkeypatch.setattr(recording, "_headless", lambda: True)
+    monkeypatch.setattr(live, "headless", lambda: True)
     assert main(["simulate", str(PAPER), "--t-end", "1", "--dt", "0.1", "--out",
                  str(tmp_path / "x.csv"), "--spawn"]) == 2
     err = [e for e in capsys.readouterr().err.splitlines() if "warning" not in e]

@@ -18,7 +18,7 @@ import pytest
 
 from dualspin.output import claims as C
 from dualspin.output import report
-from dualspin.verdict import Verdict
+from dualspin.verdict import CLAIM_VERDICTS, Verdict
 
 R, D, NR, INC = Verdict.REPRODUCED, Verdict.DIFFERS, Verdict.NOT_REPRODUCIBLE, Verdict.INCONCLUSIVE
 EQUATIONS = ["7", "8", "9", "10", "11", "15", "16", "17", "18", "19", "21", "22-25", "26",
@@ -148,7 +148,7 @@ def verdict(key: str, res: dict) -> Verdict:
 # -- nothing typed in ---------------------------------------------------------------------
 def test_claims_code_has_no_verdict_status_or_number_literals():
     tree = ast.parse(Path(C.__file__).read_text())
-    words = {str(v) for v in Verdict} | set()
+    words = {str(v) for v in Verdict}
     for node in ast.walk(tree):
         if isinstance(node, ast.Constant) and isinstance(node.value, str):
             assert node.value.strip().lower() not in words, f"literal {node.value!r}"
@@ -161,7 +161,7 @@ def test_every_verdict_is_reachable():
     for alter in (lambda r: r, _no_resonance_anywhere, _all_fit):
         res = alter(results())
         seen |= {c.check(res).verdict for c in C.claims_for(res)}
-    assert seen == set(Verdict)
+    assert seen == set(CLAIM_VERDICTS)
 
 
 def _no_resonance_anywhere(res):

@@ -10,9 +10,10 @@ from rerun.chunk import RrdReader
 
 from dualspin import DualspinError, ParameterError, load_case
 from dualspin.analysis.pointing import add_pointing_columns, rigid_nutation_angle
-from dualspin.model.integrate import simulate_tau
+from dualspin.model.integrate import STATE_COLUMNS, simulate_tau
 from dualspin.model.scaling import barred
 from dualspin.output import recording as rec
+from dualspin.output.recording import viewer, writer
 
 CASES = Path(__file__).resolve().parents[2] / "config" / "cases"
 BARRED = ["wx_bar", "wy_bar", "wz_bar", "alpha_bar"]
@@ -56,7 +57,7 @@ def test_entity_paths(short):
                 "/invariants/relative_drift/energy", "/pointing/nutation_deg",
                 "/pointing/pointing_deg", "/world/spacecraft", "/world/spacecraft/rotor",
                 "/world/spacecraft/tip/twist", "/world/spin_axis_tip", "/pointing/footprint/now"}
-    expected |= {f"/state/{s}" for s in rec.STATE_COLUMNS}
+    expected |= {f"/state/{s}" for s in STATE_COLUMNS}
     for p in PATHS:
         expected |= {f"/{p}/numerical"} | {f"/{p}/{n}" for n in overlays}
         expected |= {f"/error/{p}/{n}" for n in overlays}
@@ -76,7 +77,7 @@ def test_values_and_row_counts(short):
             np.testing.assert_allclose(series(path, f"{p}/{name}")[1], df[c], atol=1e-12, rtol=0)
             np.testing.assert_allclose(series(path, f"error/{p}/{name}")[1], df[c] - traj[c],
                                        atol=1e-12, rtol=0)
-    for s in rec.STATE_COLUMNS:
+    for s in STATE_COLUMNS:
         times, v = series(path, f"state/{s}", timeline="t")
         np.testing.assert_allclose(times, t, atol=1e-9, rtol=0)
         np.testing.assert_allclose(v, traj[s], atol=1e-12, rtol=0)
@@ -159,7 +160,7 @@ def test_interrupted_write_leaves_no_file(short, case, tmp_path, monkeypatch):
     def boom(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(rec, "_write", boom)
+    monkeypatch.setattr(writer, "log_segment", boom)
     with pytest.raises(KeyboardInterrupt):
         rec.write_recording(target, case, traj)
     assert target.read_text() == "previous"
@@ -201,7 +202,7 @@ def test_bad_inputs(short, case, tmp_path):
 def test_view_without_display(short, monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
-    monkeypatch.setattr(rec.sys, "platform", "linux")
+    monkeypatch.setattr(viewer.sys, "platform", "linux")
     with pytest.raises(DualspinError, match="--web-viewer"):
         rec.view(short[0])
     with pytest.raises(ParameterError, match="no such recording"):

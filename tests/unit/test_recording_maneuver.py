@@ -8,7 +8,7 @@ import pytest
 
 from dualspin import ParameterError
 from dualspin.output.recording import read_scalar_series
-from dualspin.output.recording_maneuver import decimate, write_maneuver_recording
+from dualspin.output.recording.maneuver import decimate, write_maneuver_recording
 
 
 def test_decimate_keeps_ends_and_bound():

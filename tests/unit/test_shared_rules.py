@@ -10,8 +10,8 @@ import pytest
 
 from dualspin.analysis import curves, sweep
 from dualspin.io import to_json, write_json
-from dualspin.output import recording
 from dualspin.output.figures import style
+from dualspin.output.recording import series
 from dualspin.output.solutions import SOLUTIONS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -44,7 +44,7 @@ def test_recordings_use_the_figures_colours_and_labels():
     for name, sol in SOLUTIONS.items():
         kw = style.line_style(name)
         assert kw["color"] == sol.color and kw["label"] == sol.label
-        rgb, label = recording._colour(f"kbm_{name}" if name in style.KBM_VARIANTS else name, 0)
+        rgb, label = series.colour(f"kbm_{name}" if name in style.KBM_VARIANTS else name, 0)
         assert tuple(rgb) == sol.rgb and label == sol.label
     assert SOLUTIONS["derived"].rgb == (0, 0x72, 0xB2)
 

@@ -9,7 +9,7 @@ if TYPE_CHECKING:
 import numpy as np
 
 from dualspin.io import read_table
-from dualspin.output.recording_maneuver import write_maneuver_recording
+from dualspin.output.recording.maneuver import write_maneuver_recording
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 study, df = snakemake.wildcards.study, read_table(snakemake.input.table)

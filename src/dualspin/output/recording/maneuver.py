@@ -21,7 +21,7 @@ import pandas as pd
 import dualspin
 from dualspin.errors import ParameterError, missing_extra
 from dualspin.io import atomic_path
-from dualspin.output.recording import _series
+from dualspin.output.recording.series import log_series
 from dualspin.output.solutions import SOLUTIONS
 
 try:
@@ -75,7 +75,7 @@ def write_maneuver_recording(path, title: str, runs: dict[str, pd.DataFrame],
                 index = [rr.TimeColumn("t", duration=d["t"].to_numpy(dtype=float))]
                 for col, (quantity, solution) in series.items():
                     colour, name = LOOKS[solution]
-                    _series(rec, f"{label}/{quantity}/{solution}", index,
+                    log_series(rec, f"{label}/{quantity}/{solution}", index,
                             d[col].to_numpy(dtype=float), colour, name,
                             width=2.5 if solution == "full" else 1.5)
         finally:
