@@ -247,7 +247,10 @@ def _add_live(p) -> None:
 def _live(args):
     from dualspin.output.recording import Live
 
-    return Live(spawn=args.spawn, connect=args.connect, serve=args.serve)
+    try:
+        return Live(spawn=args.spawn, connect=args.connect, serve=args.serve)
+    except ParameterError as exc:  # Live names its parameters; here they are flags
+        raise ParameterError(f"--{exc.key}", exc.reason) from None
 
 
 def _simulate(args) -> None:
@@ -462,11 +465,11 @@ def _tip_search(args, files) -> tuple:
     """Checked axes, tolerances and output paths of design/map; then the case and tip."""
     from dualspin.analysis.design import TipFamily
     from dualspin.model.integrate import Integrator
-    from dualspin.output import tools
+    from dualspin.output import commands
 
     if args.n < 2:
         raise ParameterError("--n", f"must be an integer >= 2, got {args.n}")
-    tools.guard_grid(args.n, args.n, "--n")
+    commands.guard_grid(args.n, args.n, "--n")
     axes = []
     for flag, (lo, hi) in (("--k1", args.k1), ("--k2", args.k2)):
         if not -1.0 < lo < hi < 1.0:
@@ -474,7 +477,7 @@ def _tip_search(args, files) -> tuple:
         axes.append({"min": lo, "max": hi, "n": args.n})
     if args.cut_n < 3:
         raise ParameterError("--cut-n", f"must be an integer >= 3, got {args.cut_n}")
-    tools.guard_grid(args.cut_n, 1, "--cut-n")
+    commands.guard_grid(args.cut_n, 1, "--cut-n")
     for flag in ("--rtol", "--atol"):
         v = getattr(args, flag[2:])
         if not 0 < v < 1:
@@ -482,7 +485,7 @@ def _tip_search(args, files) -> tuple:
     for name in files:
         check_output_path(Path(args.out_dir) / name, "--out-dir", (Path(name).suffix,))
     case = _load(args)
-    tip = TipFamily.of(case, args.mass, args.density, args.model)
+    tip = TipFamily.of(case, args.mass, args.density, args.model, key="--")
     return case, tip, axes, Integrator("DOP853", args.rtol, args.atol)
 
 
@@ -510,22 +513,22 @@ def _add_design(sub) -> None:
 def _design(args) -> None:
     from dualspin.analysis.design import STENCIL, minima_table
     from dualspin.model.integrate import time_grid
-    from dualspin.output import tools
+    from dualspin.output import commands
 
     if not 1 <= args.candidates <= 20:
         raise ParameterError("--candidates", f"must be in [1, 20], got {args.candidates}")
     samples = len(time_grid(args.tau_end, args.dtau, key="--tau-end", step_key="--dtau"))
-    tools.guard_numerical(4 * args.candidates * STENCIL**2, samples, "--tau-end")
+    commands.guard_numerical(4 * args.candidates * STENCIL**2, samples, "--tau-end")
     live = _live(args)
     if args.no_rrd and live.active:
         raise ParameterError("--no-rrd", "streaming needs the recording; drop --no-rrd")
-    paths = tools.DesignPaths.in_dir(args.out_dir, "design", rrd=not args.no_rrd)
+    paths = commands.DesignPaths.in_dir(args.out_dir, "design", rrd=not args.no_rrd)
     files = [p.name for p in (paths.json, paths.grid, paths.pdf, paths.png, paths.rrd) if p]
     case, tip, (k1, k2), integ = _tip_search(args, files)
     spec = {"k1": k1, "k2": k2, "cut_n": args.cut_n, "candidates": args.candidates,
             "tau_end": args.tau_end, "dtau": args.dtau}
     t0 = time.perf_counter()
-    result = tools.run_design(case, tip, spec, args.variant, integ, paths, live=live)
+    result = commands.run_design(case, tip, spec, args.variant, integ, paths, live=live)
     table = minima_table(result)
     checked = table[table.verdict != "not checked"]
     cols = ["objective", "search", "k1", "k2", "closed_form", "full_equations",
@@ -559,20 +562,20 @@ def _add_map(sub) -> None:
 
 def _map(args) -> None:
     from dualspin.model.integrate import time_grid
-    from dualspin.output import tools
+    from dualspin.output import commands
 
     numerical = None
-    files = list(tools.MAP_FILES)
+    files = list(commands.MAP_FILES)
     if args.numerical:
         if args.numerical_n < 2:
             raise ParameterError("--numerical-n", f"must be >= 2, got {args.numerical_n}")
         samples = len(time_grid(args.tau_end, args.dtau, key="--tau-end", step_key="--dtau"))
-        tools.guard_numerical(args.numerical_n**2, samples, "--numerical-n")
+        commands.guard_numerical(args.numerical_n**2, samples, "--numerical-n")
         numerical = {"n": args.numerical_n, "tau_end": args.tau_end, "dtau": args.dtau}
-        files += tools.NUMERICAL_MAP_FILES
+        files += commands.NUMERICAL_MAP_FILES
     case, tip, (k1, k2), integ = _tip_search(args, files)
     t0 = time.perf_counter()
-    info = tools.run_map(case, tip, k1, k2, args.cut_n, args.variant, args.out_dir,
+    info = commands.run_map(case, tip, k1, k2, args.cut_n, args.variant, args.out_dir,
                          numerical, integ)
     print(json.dumps(info["fig4"], indent=2, default=str))
     _summary([Path(args.out_dir) / f for f in files], args.n**2, time.perf_counter() - t0,

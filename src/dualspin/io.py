@@ -81,7 +81,7 @@ def check_output_path(path: str | Path, key: str, suffixes: tuple[str, ...]) -> 
     return path
 
 
-def check_table_suffix(path: str | Path, key: str = "--out") -> Path:
+def check_table_suffix(path: str | Path, key: str = "path") -> Path:
     path = Path(path)
     if path.suffix not in TABLE_SUFFIXES:
         raise ParameterError(key, f"{path.name}: suffix must be one of {TABLE_SUFFIXES}")
@@ -97,7 +97,7 @@ def save_table(df: pd.DataFrame, tmp: str | Path, suffix: str) -> None:
         df.to_parquet(tmp, index=False)
 
 
-def write_table(df: pd.DataFrame, path: str | Path, key: str = "--out") -> None:
+def write_table(df: pd.DataFrame, path: str | Path, key: str = "path") -> None:
     """Write CSV or Parquet by suffix, atomically; floats in CSV keep full precision."""
     path = check_table_suffix(path, key)
     with atomic_path(path) as tmp:

@@ -67,7 +67,7 @@ def test_grid_minima_flags_edges_and_rejected_neighbours():
 def test_tip_family_needs_mass_for_an_inertia_case():
     from dualspin.errors import ParameterError
 
-    with pytest.raises(ParameterError, match="--mass"):
+    with pytest.raises(ParameterError, match="tip.shape.mass"):
         D.TipFamily.of(load_case(PAPER))
     assert D.TipFamily.of(load_case(BOOM)) == D.TipFamily(30.0, 400.0, "box")
 

@@ -3,6 +3,8 @@ what it located. Synthetic 9 x 9 tables whose gamma column spans both resonances
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import matplotlib
 import numpy as np
 import pandas as pd
@@ -14,6 +16,7 @@ from dualspin.errors import ParameterError
 from dualspin.model.parameters import load_case
 from dualspin.output.figures import epsilon, fig3, fig4, fig5_8, pointing, style, validity
 
+PAPER = Path(__file__).resolve().parents[2] / "config/cases/paper_eq63.yaml"
 K = np.linspace(-0.8, 0.8, 9)  # contains k1 = 0 exactly; k2 = -0.2 is nearest the paper's -0.25
 VARIANTS = ("printed", "derived", "improved")
 
@@ -248,7 +251,7 @@ def test_fig_epsilon(tmp_path, eps_tables):
 
 
 def test_least_nutation_on_cut(nut_df):
-    case = load_case("config/cases/paper_eq63.yaml")
+    case = load_case(PAPER)
     point = least_nutation_on_cut(nut_df, case, "box", "derived")
     # peak = 0.3 + (k2 - 0.2)^2 + 0.1 k1^2: minimum on k1 = 0 at the grid point k2 = 0.2
     assert point["minimum"] == {"k1": 0.0, "k2": pytest.approx(0.2), "peak_nutation_deg":
@@ -262,7 +265,7 @@ def test_least_nutation_on_cut(nut_df):
 
 
 def test_fig_pointing(tmp_path, pc_df, nut_df, map_df):
-    point = least_nutation_on_cut(nut_df, load_case("config/cases/paper_eq63.yaml"), "box",
+    point = least_nutation_on_cut(nut_df, load_case(PAPER), "box",
                                   "derived")
     res = _render(tmp_path, "pt", pointing.fig_pointing, pc_df, nut_df, point, map_df=map_df)
     assert res["resonances_drawn"] == ["gamma=1", "3gamma=1"]

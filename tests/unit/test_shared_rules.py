@@ -14,7 +14,7 @@ from dualspin.output.figures import style
 from dualspin.output.recording import series
 from dualspin.output.solutions import SOLUTIONS
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_local_minimum_rule_flat_bottom_counts_once():

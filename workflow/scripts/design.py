@@ -11,8 +11,8 @@ from _common import script_log
 from dualspin.analysis.design import TipFamily
 from dualspin.model.integrate import Integrator
 from dualspin.model.parameters import load_case
+from dualspin.output.commands import DesignPaths, run_design
 from dualspin.output.recording import Live
-from dualspin.output.tools import DesignPaths, run_design
 
 with script_log(snakemake):
     logging.getLogger("fontTools").setLevel(logging.WARNING)  # its font subsetting chatter

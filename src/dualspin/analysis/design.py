@@ -63,7 +63,8 @@ class TipFamily:
     model: str = "box"
 
     @classmethod
-    def of(cls, case: Case, mass=None, density=None, model=None, key: str = "--") -> TipFamily:
+    def of(cls, case: Case, mass=None, density=None, model=None,
+           key: str = "tip.shape.") -> TipFamily:
         """The case's own tip family (``tip.shape``), each part overridable.
 
         A case given by inertias has no mass or density: then both must be given
@@ -398,7 +399,7 @@ def design(case: Case, tip: TipFamily, spec: dict, variant: str, integrator: dic
     from dualspin.model.integrate import time_grid
 
     if variant not in kbm.VARIANTS:
-        raise ParameterError("--variant", f"must be one of {kbm.VARIANTS}, got {variant!r}")
+        raise ParameterError("variant", f"must be one of {kbm.VARIANTS}, got {variant!r}")
     for key, reason in kbm.unmodelled(case):  # the objectives are the closed form's
         raise KBMRefusal(key, reason)
     k1_axis = axis(spec["k1"], "design.k1")

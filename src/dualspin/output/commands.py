@@ -1,5 +1,7 @@
-"""Outputs of the design and map tools for one case (``dualspin design``, ``dualspin map``
-and the pipeline's design rule): tables, JSON, figures and the best design's recording."""
+"""The library layer of the design and map commands (``dualspin design``, ``dualspin map``
+and the pipeline's design rule): run the analysis for one case, then write every output
+(tables, JSON, figures, the best design's recording). The CLI parses and maps errors to
+flags; everything it runs is here."""
 
 from __future__ import annotations
 
@@ -106,10 +108,10 @@ def run_map(case: Case, tip, k1: dict, k2: dict, cut_n: int, variant: str, out_d
     spec = {"k1": k1, "k2": k2, "shape_models": [tip.model], "variants": [variant], **shape,
             "cut_k2": {"min": k2["min"], "max": k2["max"], "n": cut_n}}
     map_df = sweep.map_chunk(case, spec, 1, 1)
-    write_table(map_df, out / "kbm_map.parquet", key="--out-dir")
+    write_table(map_df, out / "kbm_map.parquet", key="out_dir")
     cut_df = sweep.cut(case, {**spec, "variants": list(kbm.VARIANTS)})
     minima = sweep.minima_table(case, cut_df, spec)
-    write_table(cut_df, out / "kbm_cut.parquet", key="--out-dir")
+    write_table(cut_df, out / "kbm_cut.parquet", key="out_dir")
     write_json(minima, out / "minimum.json")
     info = {
         "case": case.name,
@@ -124,7 +126,7 @@ def run_map(case: Case, tip, k1: dict, k2: dict, cut_n: int, variant: str, out_d
                  "tau_end": numerical["tau_end"], "dtau": numerical["dtau"]}
         num = sweep.numerical_map_chunk(case, spec, nspec, integrator.rtol, integrator.atol,
                                         1, 1, threads=threads)
-        write_table(num, out / "numerical_map.parquet", key="--out-dir")
+        write_table(num, out / "numerical_map.parquet", key="out_dir")
         info["validity"] = trust_summary(num, tip.model)
         info["fig_validity"] = fig_validity(num, map_df, info["validity"],
                                             out / "fig_validity.pdf", out / "fig_validity.png")
