@@ -17,7 +17,7 @@ MODULES = (
     "dualspin.kbm.validity",
     "dualspin.analysis.slowflow",
     "dualspin.analysis.peer",
-    "dualspin.output.recording",
+    "dualspin.output.recording.writer",
 )
 
 
