@@ -102,9 +102,9 @@ def test_stream_without_a_file(server, tmp_path):
 
 
 def test_live_destinations_are_checked():
-    with pytest.raises(ParameterError, match="--connect"):
+    with pytest.raises(ParameterError, match="^connect: "):
         Live(connect="http://127.0.0.1:9876")
-    with pytest.raises(ParameterError, match="--serve"):
+    with pytest.raises(ParameterError, match="^serve: "):
         Live(serve=70000)
     assert not Live().active and Live(serve=9000).active
 

@@ -349,12 +349,12 @@ def verdict(max_rate_diff: float, peer_error: float, own_error: float, target: f
     Examples
     --------
     >>> from dualspin.analysis.peer import verdict
-    >>> verdict(1.1e-9, peer_error=6.9e-9, own_error=2e-10, target=1e-8)
-    'reproduced'
-    >>> verdict(5e-6, peer_error=6.9e-9, own_error=2e-10, target=1e-8)
-    'differs'
-    >>> verdict(5e-8, peer_error=4e-8, own_error=2e-10, target=1e-8)  # not resolved
-    'inconclusive'
+    >>> print(verdict(1.1e-9, peer_error=6.9e-9, own_error=2e-10, target=1e-8))
+    reproduced
+    >>> print(verdict(5e-6, peer_error=6.9e-9, own_error=2e-10, target=1e-8))
+    differs
+    >>> print(verdict(5e-8, peer_error=4e-8, own_error=2e-10, target=1e-8))  # not resolved
+    inconclusive
     """
     values = (max_rate_diff, peer_error, own_error, target)
     if not all(isinstance(v, int | float) and np.isfinite(v) for v in values):

@@ -13,7 +13,6 @@ from dualspin.kbm.closed_form import (
     reason_text,
     solve,
 )
-from dualspin.kbm.kernel import map_rms
 from dualspin.kbm.validity import resonance_band, solve_case, unmodelled
 
 __all__ = [
@@ -33,3 +32,13 @@ __all__ = [
     "solve_case",
     "unmodelled",
 ]
+
+
+def __getattr__(name: str):
+    """``map_rms`` is imported on first use: its kernel compiles with numba, which the
+    command line need not load to check its flags."""
+    if name == "map_rms":
+        from dualspin.kbm.kernel import map_rms
+
+        return map_rms
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -28,7 +28,7 @@ BARRED_ENTITIES = (  # (entity path, trajectory column, label)
 EXTRA_COLOURS = ((255, 127, 14), (140, 86, 75), (227, 119, 194), (127, 127, 127))
 
 
-def _colour(name: str, i: int):
+def colour(name: str, i: int):
     """(RGB, legend name) of an overlay: the figures' colour and label when it is a solution."""
     solution = SOLUTIONS.get(name.removeprefix(OVERLAY_PREFIX))
     if solution is not None:
@@ -102,12 +102,12 @@ def log_header(rec, case, overlays, errors, properties, with_3d, with_pointing_e
     rec.log("about", rr.TextDocument(_about(case, overlays), media_type="text/markdown"),
             static=True)
     for path, _, _ in BARRED_ENTITIES:
-        colour, label = _colour("numerical", 0)
-        _style(rec, f"{path}/numerical", colour, label, width=2.5)
+        rgb, label = colour("numerical", 0)
+        _style(rec, f"{path}/numerical", rgb, label, width=2.5)
         for i, name in enumerate(overlays):
-            _style(rec, f"{path}/{name}", *_colour(name, i))
+            _style(rec, f"{path}/{name}", *colour(name, i))
         for i, name in enumerate(errors):
-            _style(rec, f"error/{path}/{name}", *_colour(name, i))
+            _style(rec, f"error/{path}/{name}", *colour(name, i))
     for inv in ("H_norm", "energy"):
         _style(rec, f"invariants/relative_drift/{inv}",
                (31, 119, 180) if inv == "H_norm" else (214, 39, 40), inv)

@@ -25,8 +25,8 @@ from dualspin.output.recording.series import (
     BARRED_ENTITIES,
     log_header,
     log_segment,
-    recording_id,
 )
+from dualspin.output.recording.series import recording_id as case_recording_id
 from dualspin.output.recording.tables import (
     NAME,
     check_properties,
@@ -206,7 +206,7 @@ def write_recording(path, case: Case, traj: pd.DataFrame, overlays=None, errors=
     with RecordingWriter(path, case, list(overlays), list(errors), with_3d=with_3d,
                          with_pointing_error="pointing_deg" in traj.columns,
                          properties=properties, live=live, application_id=application_id,
-                         recording_id=recording_id(case, traj, overlays)) as w:
+                         recording_id=case_recording_id(case, traj, overlays)) as w:
         for i in range(0, len(traj), step):
             rows = slice(i, i + step)
             w.send(traj.iloc[rows], {k: v.iloc[rows] for k, v in overlays.items()},
@@ -273,7 +273,7 @@ def record_run(path, case: Case, t, integrator, *, variants=(), segment: int = 2
     parts = []
     with RecordingWriter(path, case, names, properties=props, live=live,
                          with_pointing_error=True,
-                         recording_id=recording_id or recording_id(
+                         recording_id=recording_id or case_recording_id(
                              case, pd.DataFrame({"t": np.asarray(t, float)}), {})) as w:
         for seg in simulate_segments(case, t, integrator, segment):
             seg = pointing.add_pointing_columns(seg, case, boresight=boresight)
