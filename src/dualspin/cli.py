@@ -16,16 +16,26 @@ import argparse
 import contextlib
 import json
 import math
+import os
 import re
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 import dualspin
-from dualspin.errors import DualspinError, KBMRefusal, ParameterError, ResonanceRefusal
+from dualspin.errors import (
+    RECEIVED,
+    DualspinError,
+    KBMRefusal,
+    ParameterError,
+    ResonanceRefusal,
+    interrupted_code,
+    interruptible,
+)
 from dualspin.io import TABLE_SUFFIXES, atomic_paths, check_output_path, save_table
 
 if TYPE_CHECKING:  # scipy and pandas are imported after the flags are checked
@@ -33,10 +43,12 @@ if TYPE_CHECKING:  # scipy and pandas are imported after the flags are checked
 
     from dualspin.model.parameters import Case
 
-EXIT_USAGE, EXIT_INTERRUPTED = 2, 130
+EXIT_USAGE, EXIT_BROKEN_PIPE = 2, 141  # 141 = 128 + SIGPIPE, as the shell reports a tool
+# that its reader's exit killed
 MAX_ROWS = 2_000_000  # default --max-rows: 2e6 rows x 20 columns x 8 B = 320 MB in memory
 MAX_MINUTES = 60.0  # default --max-minutes
 PROGRESS_AFTER = 3.0  # show a progress bar on a terminal for runs estimated longer [s]
+WATCHDOG_FACTOR, WATCHDOG_FLOOR = 20.0, 120.0  # a run may take 20x its estimate, >= 2 min
 KBM_COLUMNS = ("tau", "wx_bar", "wy_bar", "wz_bar", "alpha_bar")
 
 
@@ -108,6 +120,19 @@ def _rows(end: float, step: float, end_flag: str, step_flag: str, columns: int,
     return int(round(rows))
 
 
+def _tolerances(args) -> None:
+    """--rtol and --atol in (0, 1), --rtol not below what the integrators honour."""
+    from dualspin.model.integrate import MIN_RTOL
+
+    for flag in ("--rtol", "--atol"):
+        v = getattr(args, flag[2:])
+        if not 0 < v < 1:
+            raise ParameterError(flag, f"must be in (0, 1), got {v}")
+    if args.rtol < MIN_RTOL:
+        raise ParameterError("--rtol", f"{args.rtol:g} is below {MIN_RTOL:.3g}, the least "
+                             "relative tolerance the integrators honour")
+
+
 def _bytes(n: float) -> str:
     for unit in ("B", "kB", "MB", "GB", "TB"):
         if n < 1000 or unit == "TB":
@@ -122,6 +147,25 @@ def _duration(seconds: float) -> str:
     if seconds < 7200:
         return f"{seconds / 60:.2g} min"
     return f"{seconds / 3600:.3g} h"
+
+
+def watchdog_seconds(estimate: float) -> float:
+    """How long a run estimated at ``estimate`` seconds may take before it is stopped."""
+    return max(WATCHDOG_FACTOR * estimate, WATCHDOG_FLOOR)
+
+
+@contextlib.contextmanager
+def _watchdog(estimate: float):
+    """A run stopped by its deadline: one line with the budget and the estimate."""
+    from dualspin.model.integrate import RunTimeExceeded
+
+    try:
+        yield
+    except RunTimeExceeded as exc:
+        raise DualspinError(
+            f"{exc} of {_duration(watchdog_seconds(estimate))} (the estimate "
+            f"{_duration(estimate)} x {WATCHDOG_FACTOR:g}, at least "
+            f"{_duration(WATCHDOG_FLOOR)}); nothing written") from None
 
 
 def _outputs(args, *flags_suffixes) -> dict[str, Path]:
@@ -248,9 +292,11 @@ def _live(args):
     from dualspin.output.recording import Live
 
     try:
-        return Live(spawn=args.spawn, connect=args.connect, serve=args.serve)
+        live = Live(spawn=args.spawn, connect=args.connect, serve=args.serve)
+        live.check()
     except ParameterError as exc:  # Live names its parameters; here they are flags
         raise ParameterError(f"--{exc.key}", exc.reason) from None
+    return live
 
 
 def _simulate(args) -> None:
@@ -269,11 +315,8 @@ def _simulate(args) -> None:
     rows = _rows(args.t_end, args.dt, "--t-end", "--dt", len(COLUMNS) + len(QUAT_COLUMNS) + 2,
                  args.max_rows)
     time_grid(args.t_end, args.dt, key="--t-end", step_key="--dt")
-    for flag in ("--rtol", "--atol"):
-        v = getattr(args, flag[2:])
-        if not 0 < v < 1:
-            raise ParameterError(flag, f"must be in (0, 1), got {v}")
-    if not (np.all(np.isfinite(args.boresight)) and np.linalg.norm(args.boresight) > 0):
+    _tolerances(args)
+    if not (np.all(np.isfinite(args.boresight)) and np.any(np.asarray(args.boresight) != 0)):
         raise ParameterError("--boresight", "must be a finite nonzero vector")
     _positive(args.max_minutes, "--max-minutes")
     outputs = _outputs(args, ("--out", TABLE_SUFFIXES), ("--rrd", (".rrd",)))
@@ -291,20 +334,22 @@ def _simulate(args) -> None:
                              f"{args.max_minutes:g}")
 
     t0 = time.perf_counter()
+    deadline = time.monotonic() + watchdog_seconds(estimate)
     if live.active:  # integrated in segments, each recorded and streamed as it is done
         from dualspin.output.recording import record_run
 
-        with atomic_paths(*outputs.values()) as tmps:
+        with _watchdog(estimate), atomic_paths(*outputs.values()) as tmps:
             df = record_run(tmps[1] if "--rrd" in outputs else None, case,
                             time_grid(args.t_end, args.dt), integ,
                             variants=kbm.VARIANTS if with_kbm else (), live=live,
-                            boresight=tuple(args.boresight))
+                            boresight=tuple(args.boresight), deadline=deadline)
             _require_finite_table(df, "--out")
             save_table(df, tmps[0], outputs["--out"].suffix)
         _summary(outputs.values(), rows, time.perf_counter() - t0, ", streamed")
         return
-    with _progress(args.t_end, estimate, "s") as progress:
-        df = simulate(case, args.t_end, args.dt, integ, attitude=True, progress=progress)
+    with _watchdog(estimate), _progress(args.t_end, estimate, "s") as progress:
+        df = simulate(case, args.t_end, args.dt, integ, attitude=True, progress=progress,
+                      deadline=deadline)
     df = add_pointing_columns(df, case, boresight=tuple(args.boresight))
     _require_finite_table(df, "--out")
     with atomic_paths(*outputs.values()) as tmps:
@@ -478,10 +523,7 @@ def _tip_search(args, files) -> tuple:
     if args.cut_n < 3:
         raise ParameterError("--cut-n", f"must be an integer >= 3, got {args.cut_n}")
     commands.guard_grid(args.cut_n, 1, "--cut-n")
-    for flag in ("--rtol", "--atol"):
-        v = getattr(args, flag[2:])
-        if not 0 < v < 1:
-            raise ParameterError(flag, f"must be in (0, 1), got {v}")
+    _tolerances(args)
     for name in files:
         check_output_path(Path(args.out_dir) / name, "--out-dir", (Path(name).suffix,))
     case = _load(args)
@@ -631,26 +673,98 @@ def build_parser() -> argparse.ArgumentParser:
 def _error(exc: Exception) -> None:
     """One line on stderr, whatever the message holds (a key typed with a line break)."""
     text = str(exc).replace("\r", "\\r").replace("\n", "\\n")
-    print(f"dualspin: error: {text}", file=sys.stderr)
+    with contextlib.suppress(OSError):  # stderr itself gone: nothing left to tell
+        print(f"dualspin: error: {text}", file=sys.stderr, flush=True)
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A numpy or scipy warning as one ``dualspin: warning:`` line, not its source line."""
+    _warn(f"{category.__name__}: {message}".replace("\n", " "))
+
+
+class _Stdout:
+    """sys.stdout whose write errors are :class:`StdoutError` (a broken pipe stays
+    BrokenPipeError), so that they are told apart from an output file's."""
+
+    def __init__(self, stream):
+        self.stream = stream
+
+    def write(self, text: str) -> int:
+        try:
+            return self.stream.write(text)
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise StdoutError(f"stdout: {exc.strerror or exc}") from None
+
+    def flush(self) -> None:
+        try:
+            self.stream.flush()
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise StdoutError(f"stdout: {exc.strerror or exc}") from None
+
+    def __getattr__(self, name):
+        return getattr(self.stream, name)
+
+
+class StdoutError(DualspinError):
+    """Writing the command's stdout failed (a full disk, a closed descriptor)."""
+
+
+def _discard_stdout() -> None:
+    """Point fd 1 at /dev/null so that the interpreter's final flush cannot fail again."""
+    with contextlib.suppress(OSError, ValueError, AttributeError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+
+
+def _interrupted(exc: BaseException) -> int:
+    with contextlib.suppress(OSError):
+        print("dualspin: interrupted; no output written", file=sys.stderr)
+    return interrupted_code(exc)
 
 
 def main(argv=None) -> int:
+    """Run one command; return its exit status (0, 1 failed, 2 bad input, 130 interrupted,
+    141 stdout closed by its reader, 143 terminated)."""
+    real_stdout = sys.stdout
+    sys.stdout = _Stdout(real_stdout)
     try:
-        args = build_parser().parse_args(argv)
-        COMMANDS[args.command][1](args)
+        with interruptible(), warnings.catch_warnings():
+            warnings.simplefilter("default")
+            warnings.showwarning = _show_warning
+            args = build_parser().parse_args(argv)
+            COMMANDS[args.command][1](args)
+            sys.stdout.flush()
     except SystemExit as exc:  # --help, --version
         return exc.code if isinstance(exc.code, int) else 0
     except ParameterError as exc:
         _error(exc)
         return EXIT_USAGE
+    except BrokenPipeError:  # the reader went away (`dualspin check c.yaml | head -1`)
+        sys.stdout = real_stdout
+        _discard_stdout()
+        return EXIT_BROKEN_PIPE
+    except StdoutError as exc:
+        sys.stdout = real_stdout
+        _discard_stdout()
+        _error(exc)
+        return 1
     except DualspinError as exc:
         _error(exc)
         return 1
-    except KeyboardInterrupt:
-        print("dualspin: interrupted; no output written", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except Exception as exc:  # an interrupt that surfaced as another error
+        if not RECEIVED:
+            raise
+        return _interrupted(exc)
+    except KeyboardInterrupt as exc:
+        return _interrupted(exc)
+    finally:
+        if isinstance(sys.stdout, _Stdout):
+            sys.stdout = real_stdout
     return 0
 
 
-if __name__ == "__main__":
-    sys.exit(main())

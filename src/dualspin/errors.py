@@ -1,5 +1,29 @@
 """Typed errors: every bad input names the parameter and the reason; the type checks they
-rest on."""
+rest on, and the bounded quoting of a bad value in a message."""
+
+import contextlib
+import reprlib
+import signal
+
+QUOTE_CHARS = 60  # the most of a value an error message quotes
+
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxdict, _REPR.maxlist, _REPR.maxtuple = 2, 3, 4, 4
+_REPR.maxstring = _REPR.maxother = _REPR.maxlong = QUOTE_CHARS
+
+
+def quote(value) -> str:
+    """``repr(value)`` cut to at most :data:`QUOTE_CHARS` characters (plus an ellipsis), in
+    time and memory bounded whatever the value holds (a 2 MB string, aliased lists nested
+    a thousand levels deep)."""
+    text = _REPR.repr(value)
+    return text if len(text) <= QUOTE_CHARS else text[: QUOTE_CHARS - 3] + "..."
+
+
+class OutOfRange(str):
+    """A YAML number literal outside the floating-point range (``1e999``, a 400-digit
+    integer), kept as its text so that the check of the key it sits under can name that
+    key; never a number."""
 
 
 def is_number(value) -> bool:
@@ -67,3 +91,52 @@ class ResonanceRefusal(KBMRefusal, SingularParameterError):
                  band: tuple[float, float] | None = None):
         self.band = band
         super().__init__(key, reason, opt_in)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C's KeyboardInterrupt so that the same cleanup runs."""
+
+
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143  # 128 + SIGINT, 128 + SIGTERM
+
+
+RECEIVED: list[int] = []  # the signals :func:`install_interrupt_handlers` turned into errors
+
+
+def interrupted_code(exc: BaseException) -> int:
+    """The exit status of a run stopped by ``exc`` (or by the signal received, when the
+    interrupt surfaced as another error, e.g. an ImportError of a C extension it cut):
+    143 for SIGTERM, else 130."""
+    terminated = isinstance(exc, Terminated) or signal.SIGTERM in RECEIVED
+    return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
+
+
+def _on_signal(signum, frame):
+    for sig in (signal.SIGINT, signal.SIGTERM):  # the cleanup that follows runs undisturbed
+        signal.signal(sig, signal.SIG_IGN)
+    RECEIVED.append(signum)
+    raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
+
+
+def install_interrupt_handlers() -> dict:
+    """SIGINT raises KeyboardInterrupt and SIGTERM :class:`Terminated`, once: a second
+    signal while the first one's cleanup runs is ignored. Returns the previous handlers
+    (nothing is installed outside the main thread)."""
+    previous = {}
+    RECEIVED.clear()
+    with contextlib.suppress(ValueError):  # not the main thread
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            if signal.getsignal(sig) is not signal.SIG_IGN:  # a shell's background job
+                previous[sig] = signal.signal(sig, _on_signal)
+    return previous
+
+
+@contextlib.contextmanager
+def interruptible():
+    """:func:`install_interrupt_handlers` for the block; the previous handlers after it."""
+    previous = install_interrupt_handlers()
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)

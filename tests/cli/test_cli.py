@@ -329,7 +329,7 @@ def test_simulate_rrd_has_pipeline_overlays(tmp_path):
 
 def _subprocess(argv, **kwargs):
     env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
-    return subprocess.Popen([sys.executable, "-m", "dualspin.cli", *argv], env=env,
+    return subprocess.Popen([sys.executable, "-m", "dualspin", *argv], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
                             **kwargs)

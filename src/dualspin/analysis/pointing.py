@@ -75,10 +75,11 @@ def _unit_vector(v, key: str) -> np.ndarray:
     v = np.asarray(v, dtype=float)
     if v.shape != (3,) or not np.all(np.isfinite(v)):
         raise ParameterError(key, f"must be 3 finite numbers, got {v.tolist()}")
-    n = float(np.linalg.norm(v))
-    if n == 0.0:
+    scale = float(np.max(np.abs(v)))  # first, so that the norm of 1e308s does not overflow
+    if scale == 0.0:
         raise ParameterError(key, "must not be the zero vector")
-    return v / n
+    v = v / scale
+    return v / float(np.linalg.norm(v))
 
 
 def angular_momentum_body(data, case: Case) -> np.ndarray:

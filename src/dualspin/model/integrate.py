@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, NamedTuple
@@ -26,6 +27,7 @@ QUAT_COLUMNS = ("q_x", "q_y", "q_z", "q_w")
 # the fastest motion at rtol = 1e-10, scaling as rtol^(-1/8) (an order-8 method), at
 # ~5e-5 s per evaluation (measured 4.4e-5 to 4.8e-5 s over gamma = 0.3 to 3).
 EVALS_PER_RADIAN = 43.0
+MIN_RTOL = 100 * np.finfo(float).eps  # solve_ivp raises a smaller rtol to this, with a warning
 SECONDS_PER_EVAL = 5e-5
 
 
@@ -46,6 +48,9 @@ class Integrator:
             v = getattr(self, key)
             if not is_number(v) or not 0 < v < 1:
                 raise ParameterError(f"integrator.{key}", f"must be a number in (0, 1), got {v!r}")
+        if self.rtol < MIN_RTOL:
+            raise ParameterError("integrator.rtol", f"{self.rtol:g} is below {MIN_RTOL:.3g}, "
+                                 "the least relative tolerance the integrators honour")
 
 
 def time_grid(t_end: float, dt: float, key: str = "t_end", step_key: str = "dt") -> np.ndarray:
@@ -61,18 +66,30 @@ def time_grid(t_end: float, dt: float, key: str = "t_end", step_key: str = "dt")
     return np.linspace(0.0, steps * dt, steps + 1)
 
 
-def estimate_seconds(case: Case, t_end: float, integrator: Integrator = Integrator()) -> float:
-    """Rough run time [s] of :func:`integrate_state` over [0, t_end] from the case's
-    frequencies: the fastest of the precession omega_z' = h / A (Eq 14; the rotor's axial
-    momentum h = I_r (omega_s + omega_z) changes at the rate T~ by Eq 10, so its largest
-    value over the run counts), the torsion gamma omega_z' = sqrt(K_y / Iy) and the body
-    rate |omega| sets the step count (calibrated for DOP853, see :data:`EVALS_PER_RADIAN`)."""
+def fastest_rate(case: Case, t_end: float) -> float:
+    """An upper bound [rad/s or 1/s] of the fastest motion of a case over [0, t_end]: the
+    precession omega_z' = h / A (Eq 14; the rotor's axial momentum h = I_r (omega_s +
+    omega_z) changes at the rate T~ by Eq 10, so its largest value over the run counts),
+    the torsion frequency sqrt(K_y / Iy), the twist rate the torsion energy allows,
+    sqrt(alpha_dot0^2 + (K_y / Iy) alpha0^2) (sin alpha in Eqs 7-11 turns that fast), the
+    beam's damping rate c_y / Iy and the body rate |omega|."""
     h0 = case.I_r * (case.omega_s0 + case.omega0[2])
     h_end = h0 + case.rotor_torque * min(t_end, case.torque_until)
     precession = max(abs(h0), abs(h_end)) / case.A
-    rate = max(precession, math.sqrt(case.K_y / case.Iy), float(np.linalg.norm(case.omega0)))
-    evals = t_end * rate * EVALS_PER_RADIAN * (1e-10 / integrator.rtol) ** 0.125
-    return evals * SECONDS_PER_EVAL
+    torsion = math.sqrt(case.K_y / case.Iy)
+    twist = math.hypot(case.alpha_dot0, torsion * case.alpha0)
+    return max(precession, torsion, twist, case.c_y / case.Iy, math.hypot(*case.omega0))
+
+
+def estimate_seconds(case: Case, t_end: float, integrator: Integrator = Integrator()) -> float:
+    """Rough run time [s] of :func:`integrate_state` over [0, t_end]: :func:`fastest_rate`
+    sets the step count (calibrated for DOP853, see :data:`EVALS_PER_RADIAN`)."""
+    evals = t_end * fastest_rate(case, t_end) * EVALS_PER_RADIAN
+    return evals * (1e-10 / integrator.rtol) ** 0.125 * SECONDS_PER_EVAL
+
+
+class RunTimeExceeded(DualspinError):
+    """An integration ran past its deadline (see ``deadline`` of :func:`integrate_state`)."""
 
 
 def torque_segments(case: Case, t_eval: np.ndarray) -> list[tuple[eom.Params, np.ndarray]]:
@@ -104,13 +121,17 @@ def integrate_state(
     attitude: bool = False,
     progress: Callable[[float], None] | None = None,
     y0: np.ndarray | None = None,
+    deadline: float | None = None,
 ) -> np.ndarray:
     """States at the times ``t_eval`` (6 or 10 rows, see :mod:`dualspin.model.eom`).
 
     ``progress``, if given, is called with the time of every right-hand-side evaluation
     (it does not change the result). ``y0``: the state at ``t_eval[0]`` (6 or 10 rows as
-    ``attitude``) instead of the case's initial state at t = 0."""
-    return _integrate(case, t_eval, integrator, attitude, progress, y0=y0).y
+    ``attitude``) instead of the case's initial state at t = 0. ``deadline``: a
+    ``time.monotonic()`` value; past it the integration stops with
+    :class:`RunTimeExceeded` (checked every :data:`DEADLINE_EVERY` evaluations)."""
+    return _integrate(case, t_eval, integrator, attitude, progress, y0=y0,
+                      deadline=deadline).y
 
 
 class Counted(NamedTuple):
@@ -127,8 +148,11 @@ def integrate_counted(case: Case, t_eval, integrator: Integrator = Integrator())
     return _integrate(case, t_eval, integrator, dense=True)
 
 
+DEADLINE_EVERY = 500  # right-hand-side evaluations between two looks at the clock
+
+
 def _integrate(case, t_eval, integrator, attitude=False, progress=None, dense=False,
-               y0=None) -> Counted:
+               y0=None, deadline=None) -> Counted:
     from scipy.integrate import solve_ivp
 
     t_eval = np.asarray(t_eval, dtype=float)
@@ -137,10 +161,17 @@ def _integrate(case, t_eval, integrator, attitude=False, progress=None, dense=Fa
         if attitude:
             y0 = np.concatenate([y0, [0.0, 0.0, 0.0, 1.0]])
     fun = eom.rhs
-    if progress is not None:
+    if progress is not None or deadline is not None:
+        calls = [0]
 
         def fun(t, y, p):
-            progress(t)
+            if progress is not None:
+                progress(t)
+            calls[0] += 1
+            if deadline is not None and calls[0] % DEADLINE_EVERY == 0 \
+                    and time.monotonic() > deadline:
+                raise RunTimeExceeded(f"integration stopped at t = {t:.4g} s of "
+                                      f"{t_eval[-1]:.4g} s: past its run-time budget")
             return eom.rhs(t, y, p)
 
     parts, steps, nfev = [], 0, 0
@@ -195,6 +226,7 @@ def simulate(
     integrator: Integrator = Integrator(),
     attitude: bool = False,
     progress: Callable[[float], None] | None = None,
+    deadline: float | None = None,
 ) -> pd.DataFrame:
     """Integrate the full equations of motion (Eqs 7-11) of a case on t = 0, dt, ..., t_end.
 
@@ -213,6 +245,9 @@ def simulate(
     progress : callable, optional
         Called with the time [s] of every right-hand-side evaluation (does not change the
         result).
+    deadline : float, optional
+        A ``time.monotonic()`` value [s]; an integration still running past it stops with
+        :class:`RunTimeExceeded` (see :func:`integrate_state`).
 
     Returns
     -------
@@ -246,7 +281,8 @@ def simulate(
     True
     """
     t = time_grid(t_end, dt)
-    return trajectory_table(case, t, integrate_state(case, t, integrator, attitude, progress))
+    return trajectory_table(case, t, integrate_state(case, t, integrator, attitude, progress,
+                                                     deadline=deadline))
 
 
 def simulate_tau(
@@ -283,9 +319,11 @@ def simulate_tau(
     return df
 
 
-def simulate_segments(case: Case, t, integrator: Integrator = Integrator(), segment: int = 200):
+def simulate_segments(case: Case, t, integrator: Integrator = Integrator(), segment: int = 200,
+                      deadline: float | None = None):
     """Yield the trajectory table (with attitude) on the times ``t`` [s], ``segment`` samples
-    at a time, each segment integrated from the last state of the one before.
+    at a time, each segment integrated from the last state of the one before
+    (``deadline``: see :func:`integrate_state`).
 
     Restarting the adaptive step at segment boundaries makes the result differ from one
     :func:`integrate_state` call at the level of the tolerances.
@@ -298,7 +336,8 @@ def simulate_segments(case: Case, t, integrator: Integrator = Integrator(), segm
     while start < len(t):
         stop = min(start + segment, len(t))
         ts = t[max(start - 1, 0) : stop]  # from the previous segment's last time
-        ys = y[:, None] if len(ts) == 1 else integrate_state(case, ts, integrator, True, y0=y)
+        ys = y[:, None] if len(ts) == 1 else integrate_state(case, ts, integrator, True, y0=y,
+                                                             deadline=deadline)
         y = ys[:, -1].copy()
         keep = slice(1, None) if start > 0 else slice(None)
         yield trajectory_table(case, ts[keep], ys[:, keep])

@@ -23,13 +23,12 @@ does not enter the equations of motion: the beam is massless and Eq 6 is exact).
 from __future__ import annotations
 
 import math
-import re
+import sys
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-import yaml
-
-from dualspin.errors import ParameterError, is_number
+from dualspin.errors import OutOfRange, ParameterError, is_number, quote
+from dualspin.io import read_yaml
 from dualspin.model.shapes import MODEL_NAMES, shape_k, tip_inertia, triangle_violations
 
 _TOP = {"name", "spacecraft", "tip", "initial", "epsilon", "rotor_torque"}
@@ -42,8 +41,12 @@ EPSILON_RANGE = (1e-6, 1.0)  # accepted epsilon; any value in it gives the same 
 
 
 def _number(value, key: str, positive: bool = False, nonneg: bool = False) -> float:
+    if isinstance(value, OutOfRange) or (is_number(value) and isinstance(value, int)
+                                         and abs(value) > sys.float_info.max):
+        raise ParameterError(key, f"{quote(str(value))} is out of the floating-point range "
+                             f"({sys.float_info.min:.3g} to {sys.float_info.max:.3g})")
     if not is_number(value):
-        raise ParameterError(key, f"must be a number, got {type(value).__name__} {value!r}")
+        raise ParameterError(key, f"must be a number, got {type(value).__name__} {quote(value)}")
     v = float(value)
     if not math.isfinite(v):
         raise ParameterError(key, f"must be finite, got {v}")
@@ -62,11 +65,23 @@ def _mapping(value, key: str, allowed: set[str], required: set[str]) -> dict:
     prefix = f"{key}." if key else ""
     unknown = sorted(map(str, set(value) - allowed))
     if unknown:
-        name = unknown[0] if unknown[0].isprintable() and unknown[0].strip() else repr(unknown[0])
+        name = unknown[0]
+        if len(name) > 40 or not (name.isprintable() and name.strip()):
+            name = quote(name)
         raise ParameterError(prefix + name, f"unknown key (allowed: {sorted(allowed)})")
     missing = sorted(required - set(value))
     if missing:
         raise ParameterError(prefix + missing[0], "missing required key")
+    return value
+
+
+def _name(value) -> str:
+    """The case's name: a printable one-line string of at most 100 characters."""
+    if is_number(value):
+        value = str(value)
+    if not (isinstance(value, str) and 0 < len(value) <= 100 and value.isprintable()):
+        raise ParameterError("name", f"must be a printable string of 1 to 100 characters, got "
+                             f"{quote(value)}")
     return value
 
 
@@ -95,7 +110,7 @@ def _rotor_torque(value) -> tuple[float, float]:
 
 def _vector3(value, key: str, positive: bool = False) -> tuple[float, float, float]:
     if not isinstance(value, list | tuple) or len(value) != 3:
-        raise ParameterError(key, f"must be a list of 3 numbers, got {value!r}")
+        raise ParameterError(key, f"must be a list of 3 numbers, got {quote(value)}")
     return tuple(_number(v, f"{key}[{i}]", positive=positive) for i, v in enumerate(value))
 
 
@@ -231,7 +246,8 @@ class Case:
             model = s.get("model", "box")
             if model not in MODEL_NAMES:
                 raise ParameterError(
-                    "tip.shape.model", f"unknown shape model {model!r}; choose one of {MODEL_NAMES}"
+                    "tip.shape.model",
+                    f"unknown shape model {quote(model)}; choose one of {MODEL_NAMES}"
                 )
             k1 = _number(s["k1"], "tip.shape.k1")
             k2 = _number(s["k2"], "tip.shape.k2")
@@ -262,7 +278,7 @@ class Case:
             epsilon=eps,
             rotor_torque=torque,
             torque_until=until,
-            name=str(data.get("name", name)),
+            name=_name(data.get("name", name)),
             shape=shape,
         )
         case._check_consistency()
@@ -349,90 +365,14 @@ class Case:
         return out
 
 
-# YAML 1.2 floats: PyYAML's YAML 1.1 resolver reads 1e-2 and 1E3 (no dot) as strings
-_FLOAT_12 = re.compile(
-    r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-    |[-+]?\.(?:inf|Inf|INF)
-    |\.(?:nan|NaN|NAN))$""",
-    re.X,
-)
-
-
-class CaseLoader(yaml.SafeLoader):
-    """SafeLoader reading YAML 1.2 floats (``1e-2``) and rejecting duplicate keys."""
-
-
-CaseLoader.yaml_implicit_resolvers = {
-    k: [(tag, rx) for tag, rx in v if tag != "tag:yaml.org,2002:float"]
-    for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()
-}
-CaseLoader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_12, list("-+0123456789."))
-
-
-def _unique_mapping(loader, node, deep=False):
-    seen = set()
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if key in seen:
-            raise yaml.constructor.ConstructorError(
-                "while constructing a mapping", node.start_mark,
-                f"found duplicate key {key!r}", key_node.start_mark,
-            )
-        seen.add(key)
-    return loader.construct_mapping(node, deep=deep)
-
-
-CaseLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _unique_mapping)
-
-
-def parse_case_text(data: bytes, source: str) -> dict:
-    """Parse case YAML 1.2 text (UTF-8, no duplicate keys) into a mapping.
-
-    Parameters
-    ----------
-    data : bytes
-        The file's bytes.
-    source : str
-        The name errors give (a path).
-
-    Returns
-    -------
-    object
-        The parsed document (a mapping for a valid case; :meth:`Case.from_dict` checks it).
-
-    Raises
-    ------
-    ParameterError
-        In one line, naming ``source:line:column`` of a syntax error, or the encoding fault.
-    """
-    if b"\0" in data:
-        raise ParameterError(source, "is a binary file, not a YAML case")
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ParameterError(
-            source, f"is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})"
-        ) from None
-    try:
-        return yaml.load(text, Loader=CaseLoader)  # noqa: S506 (a SafeLoader subclass)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
-        context = f" ({exc.context})" if exc.context else ""
-        raise ParameterError(where, f"{exc.problem}{context}") from None
-    except yaml.YAMLError as exc:  # reader errors (control characters) carry no mark
-        raise ParameterError(source, " ".join(str(exc).split())) from None
-
-
 def load_case(path: str | Path) -> Case:
     """Read and validate a case YAML file.
 
     Parameters
     ----------
     path : str or pathlib.Path
-        A YAML 1.2 case file (see the module docstring for its keys; SI units).
+        A YAML 1.2 case file (see the module docstring for its keys; SI units), read by the
+        bounded loader :func:`dualspin.io.read_yaml`.
 
     Returns
     -------
@@ -452,9 +392,4 @@ def load_case(path: str | Path) -> Case:
     >>> case.name, case.omega0, case.omega_s0
     ('paper_eq63', (0.1, 0.0, 0.15), 50.0)
     """
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise ParameterError(str(path), f"cannot read: {exc.strerror}") from None
-    return Case.from_dict(parse_case_text(data, str(path)), name=path.stem)
+    return Case.from_dict(read_yaml(path), name=Path(path).stem)

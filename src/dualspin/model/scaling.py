@@ -9,7 +9,8 @@ torque it is still the t = 0 value (a fixed time scale), no longer an invariant.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+import sys
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -145,9 +146,11 @@ def case_from_barred(
     )
 
 
-_DIVISORS = ("omega_z_prime", "Ix", "Iy", "Iz", "I_r", "C", "K_y", "gamma")  # must be != 0
+_DIVISORS = (  # must be normal numbers (not 0 or subnormal): they divide
+    "omega_z_prime", "omega_z_prime^2", "Ix", "Iy", "Iz", "I_r", "C", "K_y", "gamma")
 _SOURCES = {  # barred quantity of Eq 14 -> the case keys it is computed from
     "omega_z_prime": "initial.omega_s, initial.omega[2], spacecraft.I_r, spacecraft.A",
+    "omega_z_prime^2": "initial.omega_s, initial.omega[2], spacecraft.I_r, spacecraft.A",
     "Ix": "tip, spacecraft.A, epsilon",
     "Iy": "tip, spacecraft.A, epsilon",
     "Iz": "tip, spacecraft.A, epsilon",
@@ -165,15 +168,17 @@ _SOURCES = {  # barred quantity of Eq 14 -> the case keys it is computed from
 def require_finite(case: Case) -> None:
     """Raise :class:`ParameterError` naming the case keys when an Eq 14 quantity is not a
     finite number (nonzero where it divides): finite inputs can still overflow."""
-    try:
-        values = {**barred(case).as_dict(), **asdict(barred_initial(case))}
-    except (ZeroDivisionError, OverflowError):
-        values = dict.fromkeys(_SOURCES, math.inf)
+    floats = {k: np.float64(getattr(case, k)) for k in (
+        "A", "C", "I_r", "K_y", "Ix", "Iy", "Iz", "omega_s0", "alpha0", "alpha_dot0", "epsilon")}
+    as_numpy = replace(case, **floats, omega0=tuple(np.float64(w) for w in case.omega0))
+    with np.errstate(all="ignore"):  # numpy floats: a zero divisor gives inf, not an error
+        values = {**barred(as_numpy).as_dict(), **asdict(barred_initial(as_numpy))}
+        values["omega_z_prime^2"] = values["omega_z_prime"] ** 2  # K_y of Eq 14 divides by it
     for name, keys in _SOURCES.items():
         v = values[name]
-        if not math.isfinite(v) or (name in _DIVISORS and v == 0):
+        if not math.isfinite(v) or (name in _DIVISORS and abs(v) < sys.float_info.min):
             raise ParameterError(
                 keys.split(",")[0],
-                f"gives {name} = {v:g} in Eq 14, not a finite nonzero number (computed from "
+                f"gives {name} = {v:g} in Eq 14, not a finite normal number (computed from "
                 f"{keys}): magnitudes out of floating-point range",
             )

@@ -5,15 +5,18 @@ from __future__ import annotations
 import os
 import re
 import signal
+import socket
 import sys
 import time
 from dataclasses import dataclass
 
 import rerun as rr
 
-from dualspin.errors import ParameterError
+from dualspin.errors import ParameterError, quote
 
 SPAWN_PORT = 9876  # gRPC port of a viewer started with Live(spawn=True)
+CONNECT_TIMEOUT = 5.0  # [s] for a viewer or server to accept a connection
+FLUSH_TIMEOUT = 30.0  # [s] for a live destination to take one segment
 
 
 @dataclass(frozen=True)
@@ -59,6 +62,35 @@ class Live:
     def active(self) -> bool:
         """Whether any live destination is set."""
         return self.spawn or self.connect is not None or self.serve is not None
+
+    def check(self) -> None:
+        """Check the live destinations before any work.
+
+        Raises
+        ------
+        ParameterError
+            Keyed ``serve`` when the port is taken on 127.0.0.1, ``connect`` when nobody
+            accepts a connection at the URL within :data:`CONNECT_TIMEOUT` seconds.
+        """
+        if self.serve is not None:
+            with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+                probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as a server does
+                try:
+                    probe.bind(("127.0.0.1", self.serve))
+                except OSError as exc:
+                    raise ParameterError("serve", f"cannot serve on 127.0.0.1:{self.serve}: "
+                                         f"{exc.strerror}") from None
+        if self.connect is not None:
+            hostport = self.connect.split("://", 1)[1].rsplit("/", 1)[0]
+            host, _, port = hostport.rpartition(":")
+            if not port.isdigit() or not 1 <= int(port) <= 65535:
+                raise ParameterError("connect", f"{quote(self.connect)}: no port number")
+            try:
+                socket.create_connection((host.strip("[]"), int(port)), CONNECT_TIMEOUT).close()
+            except OSError as exc:
+                reason = "timed out" if isinstance(exc, TimeoutError) else exc.strerror or exc
+                raise ParameterError("connect", f"cannot connect to {hostport} within "
+                                     f"{CONNECT_TIMEOUT:g} s: {reason}") from None
 
     def sinks(self) -> list:
         """The Rerun sinks (a spawned viewer is started here)."""

@@ -19,7 +19,7 @@ from dualspin.model.integrate import (
 )
 from dualspin.model.parameters import Case
 from dualspin.output.recording.blueprint import default_blueprint
-from dualspin.output.recording.live import Live
+from dualspin.output.recording.live import FLUSH_TIMEOUT, Live
 from dualspin.output.recording.scene import log_traces
 from dualspin.output.recording.series import (
     BARRED_ENTITIES,
@@ -116,12 +116,19 @@ class RecordingWriter:
                 raise ParameterError(key, f"this recording has {want}, got {sorted(got)}")
         log_segment(self.rec, self.case, traj, overlays, errors, self.state, self.with_3d)
         if self.live.active:
-            self.rec.flush()  # send the segment now
+            self._flush()  # send the segment now
+
+    def _flush(self) -> None:
+        try:
+            self.rec.flush(timeout_sec=FLUSH_TIMEOUT)
+        except RuntimeError as exc:  # a viewer gone away: the Rust side's own message
+            raise DualspinError(f"live recording: {' '.join(str(exc).split())[:200]}"
+                                ) from None
 
     def close(self) -> Path:
         try:
             log_traces(self.rec, self.state)
-            self.rec.flush()
+            self._flush()
             self.live.wait()
         except BaseException:
             self.abort()
@@ -216,7 +223,7 @@ def write_recording(path, case: Case, traj: pd.DataFrame, overlays=None, errors=
 
 def record_run(path, case: Case, t, integrator, *, variants=(), segment: int = 200,
                live: Live | None = None, properties=None, boresight=(1.0, 0.0, 0.0),
-               recording_id: str | None = None) -> pd.DataFrame:
+               recording_id: str | None = None, deadline: float | None = None) -> pd.DataFrame:
     """Integrate a case and record it segment by segment, as each segment is done.
 
     Parameters
@@ -241,6 +248,9 @@ def record_run(path, case: Case, t, integrator, *, variants=(), segment: int = 2
         Body-frame boresight of the ``pointing_deg`` column.
     recording_id : str, optional
         Rerun's recording id.
+    deadline : float, optional
+        A ``time.monotonic()`` value [s] past which the integration stops
+        (:func:`dualspin.model.integrate.integrate_state`).
 
     Returns
     -------
@@ -275,7 +285,7 @@ def record_run(path, case: Case, t, integrator, *, variants=(), segment: int = 2
                          with_pointing_error=True,
                          recording_id=recording_id or case_recording_id(
                              case, pd.DataFrame({"t": np.asarray(t, float)}), {})) as w:
-        for seg in simulate_segments(case, t, integrator, segment):
+        for seg in simulate_segments(case, t, integrator, segment, deadline):
             seg = pointing.add_pointing_columns(seg, case, boresight=boresight)
             tau = seg["tau"].to_numpy()
             over = {}
