@@ -372,13 +372,13 @@ def test_ctrl_c_exits_130_and_leaves_nothing(tmp_path):
 def test_progress_bar_only_on_a_terminal(tmp_path, monkeypatch):
     import io
 
-    import dualspin.cli as cli
+    import dualspin.cli.shared as cli_shared
 
     class Terminal(io.StringIO):
         def isatty(self):
             return True
 
-    monkeypatch.setattr(cli, "PROGRESS_AFTER", 0.0)  # show it even for this short run
+    monkeypatch.setattr(cli_shared, "PROGRESS_AFTER", 0.0)  # show it even for this short run
     argv = ["simulate", str(PAPER), "--t-end", "2", "--dt", "0.5", "--out", str(tmp_path / "x.csv")]
     for stream, shown in ((Terminal(), True), (io.StringIO(), False)):
         monkeypatch.setattr(sys, "stderr", stream)

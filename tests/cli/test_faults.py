@@ -138,11 +138,11 @@ def test_signal_at_any_moment(sig, delay, tmp_path):
 
 def test_watchdog_stops_a_run_past_its_budget(tmp_path, monkeypatch, capsys):
     """An estimate wrong by orders of magnitude (faked here) stops the run with one line."""
-    import dualspin.cli as cli
+    import dualspin.cli.shared as cli_shared
     import dualspin.model.integrate as integrate
 
     monkeypatch.setattr(integrate, "SECONDS_PER_EVAL", 1e-12)
-    monkeypatch.setattr(cli, "WATCHDOG_FLOOR", 0.05)
+    monkeypatch.setattr(cli_shared, "WATCHDOG_FLOOR", 0.05)
     monkeypatch.setattr(integrate, "DEADLINE_EVERY", 10)
     out = tmp_path / "x.csv"
     assert main(["simulate", str(PAPER), "--t-end", "200", "--dt", "0.01", "--out", str(out)]) == 1
