@@ -5,10 +5,11 @@
     python3 bootstrap.py lint                            # ruff, snakefmt, snakemake --lint
     python3 bootstrap.py docs [sphinx-build args...]     # the documentation site, docs/_build/html
 
-Creates ``.venv`` next to this file, installs the hashed locks ``requirements.lock``
-(runtime) and ``requirements/dev.txt`` (tests, linters, the build backend) with
-``--require-hashes``, then the package with all its extras in editable mode (``--no-deps``,
-built by the locked hatchling); re-installs only when a lock or pyproject.toml change.
+Creates ``.venv`` next to this file; pip installs the pinned uv with its hashes from
+``requirements/dev.txt``, then uv installs the hashed locks ``requirements.lock`` (runtime)
+and ``requirements/dev.txt`` (tests, linters, the build backend) with ``--require-hashes``,
+then the package with all its extras in editable mode (``--no-deps``, built by the locked
+hatchling); re-installs only when a lock or pyproject.toml change.
 """
 
 import hashlib
@@ -38,13 +39,30 @@ def setup() -> None:
     ).hexdigest()
     if MARKER.exists() and MARKER.read_text() == digest:
         return
+    pin = VENV / "uv-pin.txt"
+    pin.write_text(uv_pin((ROOT / LOCKS[1]).read_text()))
     pip = [BIN / "python", "-m", "pip", "install", "--disable-pip-version-check", "-q"]
+    uv = [BIN / "uv", "pip", "install", "-q", "--python", BIN / "python"]
     locks = [arg for lock in LOCKS for arg in ("-r", lock)]
-    if _run([*pip, "--require-hashes", *locks]) or _run(
-        [*pip, "--no-deps", "--no-build-isolation", "-e", ".[all]"]
+    if (
+        _run([*pip, "--require-hashes", "-r", pin])
+        or _run([*uv, "--require-hashes", *locks])
+        or _run([*uv, "--no-deps", "--no-build-isolation", "-e", ".[all]"])
     ):
         sys.exit("bootstrap: installing the pinned environment failed")
     MARKER.write_text(digest)
+
+
+def uv_pin(lock: str) -> str:
+    """The ``uv==...`` requirement of a hashed lock with its ``--hash`` lines."""
+    lines = iter(lock.splitlines())
+    for line in lines:
+        if line.startswith("uv=="):
+            block = [line]
+            while block[-1].endswith("\\"):
+                block.append(next(lines))
+            return "\n".join(block).rstrip("\\ ") + "\n"
+    sys.exit("bootstrap: requirements/dev.txt pins no uv")
 
 
 def main(argv) -> int:
