@@ -1,7 +1,7 @@
 """Set up the pinned environment and run the reproduction or the tests (stdlib only).
 
     python3 bootstrap.py reproduce [snakemake args...]   # full reproduction, snakemake --cores all
-    python3 bootstrap.py test [pytest args...]           # the test suite
+    python3 bootstrap.py test [pytest args...]           # the test suite, in parallel
     python3 bootstrap.py lint                            # ruff, snakefmt, snakemake --lint
     python3 bootstrap.py docs [sphinx-build args...]     # the documentation site, docs/_build/html
 
@@ -75,8 +75,8 @@ def main(argv) -> int:
     cmd, rest = argv[0], argv[1:]
     if cmd == "reproduce":
         return _run([BIN / "snakemake", "--cores", "all", *rest])
-    if cmd == "test":
-        return _run([BIN / "python", "-m", "pytest", *rest])
+    if cmd == "test":  # one pytest-xdist worker per core; a module's tests stay on one worker
+        return _run([BIN / "python", "-m", "pytest", "-n", "auto", "--dist", "loadscope", *rest])
     if cmd == "docs":  # warnings are errors; notebooks re-run only when changed (cached)
         return _run([BIN / "sphinx-build", "-W", "--keep-going", "-b", "html", "docs",
                      "docs/_build/html", *rest])

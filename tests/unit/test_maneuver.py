@@ -21,6 +21,7 @@ def paper():
     return load_case(PAPER)
 
 
+@pytest.mark.slow  # compiles the batch integrator (numba)
 def test_spin_up_study_and_its_verdicts(paper):
     paths, rows = mv.spin_up(paper, [20.0, 50.0], 1000.0, THETA, samples=201)
     assert set(paths.torque) == {20.0, 50.0}
@@ -65,6 +66,7 @@ def test_energy_sink_verdict_flips():
     assert mv.verdict_energy_sink([rows[0]])["verdict"] == "differs"  # no growing craft
 
 
+@pytest.mark.slow  # compiles the batch integrator (numba)
 def test_energy_sink_study_decays_and_grows(paper):
     wz = 5.0
     H = 0.4 * paper.A * wz
@@ -75,6 +77,7 @@ def test_energy_sink_study_decays_and_grows(paper):
     assert mv.verdict_energy_sink(rows)["verdict"] == "reproduced"
 
 
+@pytest.mark.slow  # compiles the batch integrator (numba)
 def test_resonance_passage_conserves_action_when_slow(paper):
     """A slow passage is adiabatic: the total modal action is kept and moves to the
     torsion-like branch (Landau-Zener share ~ 0); the rigid craft keeps its nutation."""

@@ -96,6 +96,7 @@ def test_nutation_energy_form_is_the_hessian_of_the_exact_one(paper):
 
 
 @pytest.mark.parametrize("torque", [20.0, 50.0])
+@pytest.mark.slow  # compiles the batch integrator (numba)
 def test_spin_up_nutation_energy_and_angle_match_the_full_equations(paper, torque):
     dh = 1000.0  # N m s added to the rotor
     case = sf.mode_state(replace(paper, rotor_torque=torque, torque_until=dh / torque), THETA)
@@ -116,6 +117,7 @@ def test_spin_up_nutation_energy_and_angle_match_the_full_equations(paper, torqu
 
 @pytest.mark.parametrize("zeta", [0.005, 0.01])
 @pytest.mark.parametrize(("craft", "sign"), [("paper", 1.0), ("counter", -1.0)])
+@pytest.mark.slow  # compiles the batch integrator (numba)
 def test_damping_rate_and_sign_match_the_full_equations(paper, zeta, craft, sign):
     """Decay for the paper's craft (platform slower than H/A), growth when faster."""
     base = paper if craft == "paper" else _counter_spinning(paper)
@@ -135,6 +137,7 @@ def test_damping_rate_and_sign_match_the_full_equations(paper, zeta, craft, sign
     assert slow.nutation_energy.iloc[-1] == pytest.approx(en[-1], rel=AVERAGING_TOL)
 
 
+@pytest.mark.slow  # compiles the batch integrator (numba)
 def test_mode_state_has_the_requested_nutation(paper):
     """The full equations started on the mode follow it: the rms nutation angle asked for,
     and alpha(t) = Re(a v_alpha e^{i lambda t}) (any free torsion would show as a beat)."""

@@ -45,6 +45,7 @@ def maneuver():
     return case, t, res.y[0], int(res.n_steps[0])
 
 
+@pytest.mark.slow  # compiles the batch integrator (numba)
 def test_angular_momentum_magnitude_is_constant(maneuver):
     case, _, y, n = maneuver
     h = np.linalg.norm(eom.angular_momentum(y, eom.Params.of(case)), axis=0)
@@ -59,6 +60,7 @@ def _work(t, y, p):
     return fine, abs(fine - coarse) / 3.0
 
 
+@pytest.mark.slow  # compiles the batch integrator (numba)
 def test_energy_changes_by_the_work_of_torque_and_damping(maneuver):
     case, t, y, n = maneuver
     p = eom.Params.of(case)
@@ -75,6 +77,7 @@ def test_energy_changes_by_the_work_of_torque_and_damping(maneuver):
         4 * (e1 + e2) + n * RTOL * scale)
 
 
+@pytest.mark.slow  # compiles the batch integrator (numba)
 def test_rotor_momentum_grows_at_the_torque(maneuver):
     case, t, y, n = maneuver
     h_a = eom.rotor_momentum(y, eom.Params.of(case))
@@ -83,6 +86,7 @@ def test_rotor_momentum_grows_at_the_torque(maneuver):
     assert h_a[-1] - h_a[0] == pytest.approx(case.rotor_torque * UNTIL, rel=1e-8)
 
 
+@pytest.mark.slow  # compiles the batch integrator (numba)
 def test_batch_and_scipy_take_the_same_segments(maneuver):
     """Both integrate [0, until] and [until, t_end] with the same DOP853 steps."""
     case, t, y, _ = maneuver

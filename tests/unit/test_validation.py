@@ -35,6 +35,7 @@ def convergence(paper):
     return integrator_convergence(paper, ["DOP853", "LSODA"], [1e-4, 1e-6, 1e-8], 5.0, 0.05, USED)
 
 
+@pytest.mark.slow  # compiles the batch integrator (numba)
 def test_convergence_covers_the_used_settings_and_the_batch_path(convergence):
     used = convergence[convergence.role == "used"]
     assert set(used.path) == {"solve_ivp", "batch"}
@@ -51,6 +52,7 @@ def test_convergence_covers_the_used_settings_and_the_batch_path(convergence):
     assert (ratio < 0.5).all() and (ratio > 1e-4).all()
 
 
+@pytest.mark.slow  # compiles the batch integrator (numba)
 def test_verdict_passes_and_fails_as_bounds_say(convergence):
     assert verdict(convergence, 1.0, 1e-7, 1e-8)["ok"]
     bad = verdict(convergence, 1.0, 1e-14, 1e-8)
@@ -62,6 +64,7 @@ def test_verdict_passes_and_fails_as_bounds_say(convergence):
     assert any("differs from the reference" in f for f in strict["failures"])
 
 
+@pytest.mark.slow  # compiles the batch integrator (numba)
 def test_verdict_fails_when_the_batch_path_departs_from_solve_ivp(convergence):
     other = convergence.copy()
     other.loc[other.path == "batch", "steps_tried"] += 1  # one step more than solve_ivp
@@ -73,6 +76,7 @@ def test_verdict_fails_when_the_batch_path_departs_from_solve_ivp(convergence):
     assert not bad["ok"] and any("differs from solve_ivp" in f for f in bad["failures"])
 
 
+@pytest.mark.slow  # compiles the batch integrator (numba)
 def test_verdict_fails_on_loose_used_settings(paper):
     """rtol 1e-4 in config.integrator: within its own error bound, not accurate enough."""
     table = integrator_convergence(

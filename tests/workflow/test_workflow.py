@@ -226,9 +226,10 @@ def test_invalid_case_stops_the_dry_run(tmp_path):
     assert "config/cases/far_box.yaml" in err and "epsilon" in err
 
 
-def test_snakemake_report_zip(run):
-    res = smk(run, "--report", "results/snakemake-report.zip")
-    with zipfile.ZipFile(run / "results/snakemake-report.zip") as z:
+def test_snakemake_report_zip(run, tmp_path):
+    zip_path = tmp_path / "snakemake-report.zip"  # outside the shared run: it stays as it ran
+    res = smk(run, "--report", str(zip_path))
+    with zipfile.ZipFile(zip_path) as z:
         names = z.namelist()
         assert any(n.endswith("report.html") for n in names)
         assert any(n.endswith("fig3.png") for n in names)
