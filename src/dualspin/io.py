@@ -410,3 +410,63 @@ def read_yaml(path: str | Path, limit: int = MAX_YAML_BYTES):
     """Read and parse a YAML input file: :func:`read_input`, then :func:`parse_yaml`. The
     one YAML loader of the package: case files, design specs and the pipeline's config."""
     return parse_yaml(read_input(path, limit), str(path))
+
+
+def _merge(base: dict, update: dict) -> None:
+    """Deep-update ``base`` with ``update`` as Snakemake merges config files (mappings merged
+    key by key, everything else replaced)."""
+    for key, value in update.items():
+        if isinstance(value, dict) and isinstance(base.get(key), dict):
+            _merge(base[key], value)
+        else:
+            base[key] = value
+
+
+def load_config(files, overrides=None) -> dict:
+    """The pipeline's config read as YAML 1.2: the config files merged in order, then the
+    command line's overrides.
+
+    Snakemake reads its config files as YAML 1.1, where ``0300`` is 192, ``5:00`` is 300,
+    ``on`` is true and ``1e-2`` a string. The workflow replaces its config with this reading
+    (every file through :func:`read_yaml`: bounded, no duplicate keys), so the numbers the
+    pipeline uses are the ones the case files would give.
+
+    Parameters
+    ----------
+    files : sequence of str or pathlib.Path
+        The config files, lowest precedence first (the Snakefile's ``configfile:``, then
+        ``--configfile`` ones).
+    overrides : mapping, optional
+        ``--config KEY=VALUE`` values (as Snakemake parsed them), applied last.
+
+    Returns
+    -------
+    dict
+        The merged config.
+
+    Raises
+    ------
+    ParameterError
+        Naming the file (and ``line:column``) when one cannot be read or parsed, or does not
+        hold a mapping at its top.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (d / "a.yaml").write_text("sweep: {n: 0300, trust: 1e-2, name: on}\\n")
+    >>> _ = (d / "b.yaml").write_text("sweep: {name: off}\\n")
+    >>> load_config([d / "a.yaml", d / "b.yaml"])
+    {'sweep': {'n': 300, 'trust': 0.01, 'name': 'off'}}
+    """
+    merged: dict = {}
+    for path in files:
+        data = read_yaml(path)
+        if data is None:
+            continue
+        if not isinstance(data, dict):
+            raise ParameterError(str(path), "must hold a mapping of config keys, got "
+                                 f"{type(data).__name__}")
+        _merge(merged, data)
+    _merge(merged, dict(overrides or {}))
+    return merged

@@ -6,16 +6,32 @@ from pathlib import Path
 from snakemake.utils import validate
 
 from dualspin.errors import ParameterError
+from dualspin.io import load_config
 from dualspin.model.parameters import load_case
 from dualspin.output.results import report_inputs
-
-validate(config, schema="../schemas/config.schema.yaml")
 
 
 def _stop(message):
     """Bad config or case: one line naming the key and the reason, exit 2, no traceback."""
     print(f"dualspin: error: {message}", file=sys.stderr)
     sys.exit(2)
+
+
+def _config_yaml12():
+    """The config as YAML 1.2 reads it (Snakemake's reader is YAML 1.1: 0300 would be 192,
+    1e-2 a string), from the same files in the same order, then --config's values."""
+    cli = [Path(f).resolve() for f in workflow.overwrite_configfiles]
+    files = [f for f in workflow.configfiles if Path(f).resolve() not in cli] + cli
+    try:
+        return load_config(files, workflow.config_settings.config)
+    except ParameterError as exc:
+        _stop(f"config: {exc}")
+
+
+_yaml12 = _config_yaml12()
+config.clear()
+config.update(_yaml12)
+validate(config, schema="../schemas/config.schema.yaml")
 
 
 def _check_axes():

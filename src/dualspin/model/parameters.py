@@ -28,7 +28,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from dualspin.errors import OutOfRange, ParameterError, is_number, quote
-from dualspin.io import read_yaml
+from dualspin.io import parse_yaml, read_yaml
 from dualspin.model.shapes import MODEL_NAMES, shape_k, tip_inertia, triangle_violations
 
 _TOP = {"name", "spacecraft", "tip", "initial", "epsilon", "rotor_torque"}
@@ -363,6 +363,16 @@ class Case:
             (self.A, self.A, self.C + self.I_r), "whole satellite diag(A, A, C + I_r)"
         )
         return out
+
+
+def parse_case_text(data: bytes, source: str):
+    """Parse case or design-spec YAML 1.2 text: :func:`dualspin.io.parse_yaml` (duplicate
+    keys refused, aliases bounded, errors one line naming ``source:line:column``).
+
+    Reading a file, prefer :func:`dualspin.io.read_yaml`, which also bounds the read and
+    refuses FIFOs and devices.
+    """
+    return parse_yaml(data, source)
 
 
 def load_case(path: str | Path) -> Case:
