@@ -96,6 +96,7 @@ design:                                     # the design tool on every validatio
   k2: {min: -0.95, max: 0.95, n: 39}
   cut_n: 381                                # the line k1 = 0 (step 0.005)
   candidates: 3                             # minima per objective and search to confirm
-  tau_end: 200.0                            # window of the objectives and the confirmation
-  dtau: 0.5
+  tau_end: 200.0                            # longest window a confirmation may integrate (its
+                                            # own: 2 periods of the slowest beat)
+  dtau: 0.5                                 # longest step it may take (its own: 32 per fastest period)
   variant: derived

@@ -340,11 +340,14 @@ properties:
         minimum: 1
         maximum: 20
       tau_end:
-        description: tau window of both objectives and of the full-equation confirmation
+        description: >-
+          longest tau window a full-equation confirmation may integrate: its window is two
+          periods of the slowest beat of the candidate's frequencies (a longer one leaves the
+          candidate inconclusive); the objectives themselves need no window
         type: number
         exclusiveMinimum: 0
       dtau:
-        description: sample step of that window
+        description: longest sample step of a confirmation (its own resolves the fastest harmonic)
         type: number
         exclusiveMinimum: 0
       variant:

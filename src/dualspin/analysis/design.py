@@ -4,22 +4,37 @@ The conclusion of Stabb & Schlack names the closed form's strength: it locates l
 of the perturbations in parameter space. For one spacecraft (a case) and one family of tips
 (shape model, mass and density; Eq 61 fixes the inertias from (k1, k2)), this module
 
-1. evaluates two objectives of the KBM closed form over a (k1, k2) grid: ``rms_wx``, the
-   paper's measure (RMS of the Omega_x coefficients of Eq 38, :meth:`KBMSolution.rms`), and
-   ``peak_nutation_deg``, the peak nutation angle over the tau window
-   (:func:`dualspin.analysis.sweep.peak_nutation`); points where the closed form is
-   masked (singular, near-singular, not realisable) are rejected, never searched;
-2. finds every local minimum of each objective on the grid (lower than each valid
-   neighbour among the eight around it), refines it with Nelder-Mead on the closed form
-   within one grid step, and along k1 = 0 (Fig 4's line) finds the minima of the cut;
-3. measures each minimum's basin (how much the closed-form objective rises at +-BASIN in
+1. evaluates two objectives of the KBM closed form over a (k1, k2) grid, neither of which
+   depends on a time window or on where samples fall: ``rms_wx``, the paper's measure (RMS
+   of the Omega_x coefficients of Eq 38, :meth:`KBMSolution.rms`), and
+   ``peak_nutation_deg``, the peak nutation angle over all time (the max over the closed
+   form's phase torus, :func:`dualspin.analysis.envelope.torus_peak`); points where the
+   closed form is masked (singular, near-singular, not realisable) are rejected, never
+   searched. Each value has a resolution (``<objective>_error``): the difference to the
+   other first-order variant (improved against derived: the size of the O(eps^2) error,
+   as large as the closed form's measured error, see the README), plus for the peak the
+   torus maximum's own resolution;
+2. says when an objective is flat (:func:`flatness`): when its least and greatest values
+   over the valid grid (or the cut) differ by no more than their resolutions added, no
+   minimum of it is resolved, and it lists none (``inconclusive: objective flat to X
+   within its resolution Y``);
+3. otherwise finds every local minimum of each objective on the grid (lower than each
+   valid neighbour among the eight around it), refines it to the vertices of the parabolas
+   through its neighbours, and along k1 = 0 (Fig 4's line) finds the minima of the cut;
+   measures each minimum's basin (how much the closed-form objective rises at +-BASIN in
    k) and flags minima on the grid edge or next to the rejected region;
 4. confirms the best candidates with the full equations (the batched integrator): both
    objectives are measured on a STENCIL x STENCIL (or, along the cut, STENCIL) sample grid
-   spanning +-BASIN about the candidate. The verdict is ``confirmed`` when the full
-   equations' least sample is inside the stencil (a local minimum of the true dynamics
-   within the basin), ``refuted`` when it is on the stencil's border (the true objective
-   keeps falling that way), ``inconclusive`` when a sample could not be evaluated.
+   spanning +-BASIN about the candidate, all at one resolution: over the window of
+   :func:`dualspin.analysis.envelope.measurement_window` (whole periods of the slowest
+   beat, a step resolving the fastest harmonic; the longest window and the finest step of
+   the stencil's points), and again over twice that window and at half that step. A
+   candidate is ``confirmed`` when it stays a minimum in all three measurements by more
+   than they move the values (:func:`judge`), ``refuted`` when it is no minimum under the
+   doubled window or the halved step (a window or a sampling artefact) or the full
+   equations keep falling beyond the stencil, ``inconclusive`` otherwise (a minimum by less
+   than the measurement resolves, a sample not evaluated, or a window longer than
+   ``design.tau_end``).
 
 The full-equation ``rms_wx`` (:func:`numerical_rms_wx`) reads the same coefficients off the
 integrated omega_x_bar: a least-squares fit of the harmonics of Eq 38 (xi, psi, 3 psi,
@@ -38,6 +53,7 @@ import pandas as pd
 from scipy.optimize import least_squares
 
 from dualspin import kbm
+from dualspin.analysis import envelope
 from dualspin.errors import KBMRefusal, ParameterError
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import barred, barred_initial, omega_z_prime
@@ -52,6 +68,8 @@ OBJECTIVES = {
     "rms_wx": "RMS of the Omega_x coefficients (Eq 38)",
     "peak_nutation_deg": "peak nutation angle [deg]",
 }
+#: the measurements of a confirmation: (window factor, step factor) on the stencil's window
+CHECKS = {"base": (1, 1), "doubled_window": (2, 1), "halved_step": (1, 2)}
 
 
 @dataclass(frozen=True)
@@ -104,26 +122,80 @@ def _shapes(k1, k2, tip: TipFamily):
     return replace(g, realisable=ok)
 
 
-def closed_form(case: Case, tip: TipFamily, k1, k2, variant: str, tau) -> pd.DataFrame:
+def _other_variant(variant: str) -> str:
+    """The first-order variant the closed form's error is measured against."""
+    return "derived" if variant == "improved" else "improved"
+
+
+def _torus_nutation(case: Case, grid, variant: str):
+    """Peak nutation over all time [deg], its resolution [deg] and the measurement window
+    (:mod:`dualspin.analysis.envelope`) at every tip of ``grid``; NaN where rejected."""
+    from dualspin.analysis.sweep import barred_arrays
+
+    ok = grid.realisable
+    ix, iy, iz = (np.where(ok, v, 1.0) for v in (grid.Ix, grid.Iy, grid.Iz))
+    sol = kbm.solve(barred_arrays(case, ix, iy, iz), vars(barred_initial(case)), variant)
+    peak = envelope.torus_peak(sol)
+    window = envelope.measurement_window(sol)
+    bad = ~ok | np.asarray(sol.mask)
+    out = {"peak": np.degrees(peak.theta), "res": np.degrees(peak.theta_resolution),
+           "tau_end": window.tau_end, "dtau": window.dtau}
+    return {k: np.where(bad, np.nan, v) for k, v in out.items()}
+
+
+def closed_form(case: Case, tip: TipFamily, k1, k2, variant: str) -> pd.DataFrame:
     """Both objectives of the closed form at the tips (k1, k2) (flattened), with flags.
 
     ``flags`` is "" where the closed form is valid, else why not (the solution's mask
-    reason or "not realisable"); objectives are NaN there.
+    reason or "not realisable"); objectives are NaN there. ``rms_wx_error`` and
+    ``peak_nutation_deg_error`` are their resolutions (module docstring: the difference to
+    the other variant, plus the torus maxima's resolutions); ``window_tau_end`` and
+    ``window_dtau`` the measurement window of the point (Eq 14 tau units).
     """
-    from dualspin.analysis.sweep import kbm_map, peak_nutation
+    from dualspin.analysis.sweep import kbm_map
 
     k1, k2 = (a.ravel() for a in np.broadcast_arrays(np.asarray(k1, float), np.asarray(k2, float)))
     grid = _shapes(k1, k2, tip)
     df = kbm_map(case, grid, tip.model, variant)
-    peak, _, _ = peak_nutation(case, grid, variant, tau)
-    df["peak_nutation_deg"] = peak
+    other = _other_variant(variant)
+    rms_other = kbm_map(case, grid, tip.model, other)["rms_wx"].to_numpy()
+    mine, theirs = _torus_nutation(case, grid, variant), _torus_nutation(case, grid, other)
+    valid = (df["flags"] == "").to_numpy()
+    df["peak_nutation_deg"] = np.where(valid, mine["peak"], np.nan)
+    df["rms_wx_error"] = np.abs(df["rms_wx"].to_numpy() - rms_other)
+    df["peak_nutation_deg_error"] = (np.abs(mine["peak"] - theirs["peak"]) + mine["res"]
+                                     + theirs["res"])
+    df["window_tau_end"] = mine["tau_end"]
+    df["window_dtau"] = mine["dtau"]
     return df
 
 
-def objective_grid(case: Case, tip: TipFamily, k1_axis, k2_axis, variant: str, tau) -> pd.DataFrame:
-    """:func:`closed_form` on the grid k1_axis x k2_axis, one k1 row at a time."""
-    frames = [closed_form(case, tip, k, k2_axis, variant, tau) for k in k1_axis]
-    return pd.concat(frames, ignore_index=True)
+def objective_grid(case: Case, tip: TipFamily, k1_axis, k2_axis, variant: str) -> pd.DataFrame:
+    """:func:`closed_form` on the grid k1_axis x k2_axis (k1-major order)."""
+    K1, K2 = np.meshgrid(k1_axis, k2_axis, indexing="ij")
+    return closed_form(case, tip, K1, K2, variant)
+
+
+def flatness(values, errors) -> dict:
+    """Whether an objective is resolved over a set of points, from its values and their
+    resolutions (NaN = rejected).
+
+    X = max - min of the valid values; Y = the resolutions at the least and the greatest
+    value added: when X <= Y the extremes cannot be told apart, so no value is resolved
+    from any other and no minimum can be named. Returns flat, range X, resolution Y and the
+    message ``inconclusive: objective flat to X within its resolution Y`` (or None).
+    """
+    v, e = np.asarray(values, float).ravel(), np.asarray(errors, float).ravel()
+    ok = np.isfinite(v) & np.isfinite(e)  # a value without a resolution is not compared
+    if not ok.any():
+        return {"flat": False, "range": None, "resolution": None, "message": None}
+    lo, hi = np.flatnonzero(ok)[np.argmin(v[ok])], np.flatnonzero(ok)[np.argmax(v[ok])]
+    X = float(v[hi] - v[lo])
+    Y = float(e[lo] + e[hi])
+    flat = X <= Y
+    return {"flat": bool(flat), "range": X, "resolution": Y,
+            "message": (f"{Verdict.INCONCLUSIVE}: objective flat to {X:.3g} within its resolution "
+                        f"{Y:.3g}") if flat else None}
 
 
 def grid_minima(Z: np.ndarray) -> list[dict]:
@@ -162,7 +234,7 @@ def _basin_steps(along_cut: bool) -> np.ndarray:
                      if (a, b) != (0.0, 0.0)])
 
 
-def _entries(case, tip, points: list[dict], objective, variant, tau) -> list[dict]:
+def _entries(case, tip, points: list[dict], objective, variant) -> list[dict]:
     """Minima at the refined points, with closed-form values and basins (one evaluation).
 
     Each point: k1, k2 (refined), k1_grid, k2_grid (the grid sample, kept if the refined
@@ -173,13 +245,13 @@ def _entries(case, tip, points: list[dict], objective, variant, tau) -> list[dic
     P = np.array([(p["k1"], p["k2"]) for p in points])
     G = np.array([(p["k1_grid"], p["k2_grid"]) for p in points])
     cf = closed_form(case, tip, np.concatenate([P[:, 0], G[:, 0]]),
-                     np.concatenate([P[:, 1], G[:, 1]]), variant, tau)
+                     np.concatenate([P[:, 1], G[:, 1]]), variant)
     n = len(points)
     rows = [cf.iloc[i] if cf[objective].iloc[i] <= cf[objective].iloc[n + i] else cf.iloc[n + i]
             for i in range(n)]
     steps = [_basin_steps(p["search"] == "k1=0") for p in points]
     B = np.concatenate([np.array([r.k1, r.k2]) + d for r, d in zip(rows, steps, strict=True)])
-    around = closed_form(case, tip, B[:, 0], B[:, 1], variant, tau)[objective].to_numpy()
+    around = closed_form(case, tip, B[:, 0], B[:, 1], variant)[objective].to_numpy()
     out, start = [], 0
     for p, row, d in zip(points, rows, steps, strict=True):
         z0 = float(row[objective])
@@ -201,6 +273,7 @@ def _entries(case, tip, points: list[dict], objective, variant, tau) -> list[dic
             "inertia": [float(row.Ix), float(row.Iy), float(row.Iz)],
             "gamma": float(row.gamma),
             "closed_form": {o: float(row[o]) for o in OBJECTIVES},
+            "closed_form_error": {o: float(row[f"{o}_error"]) for o in OBJECTIVES},
             "basin": basin,
             "grid_edge": bool(p["grid_edge"]),
             "next_to_rejected": bool(p["next_to_rejected"] or basin["rejected_within"]),
@@ -208,7 +281,7 @@ def _entries(case, tip, points: list[dict], objective, variant, tau) -> list[dic
     return sorted(out, key=lambda e: e["closed_form"][objective])
 
 
-def find_minima(case, tip, grid_df, k1_axis, k2_axis, objective, variant, tau) -> list[dict]:
+def find_minima(case, tip, grid_df, k1_axis, k2_axis, objective, variant) -> list[dict]:
     """Local minima of ``objective`` over the grid (:func:`grid_minima`), each refined to the
     vertices of the parabolas through it and its neighbours along k1 and k2, with basins."""
     from dualspin.analysis.curves import refine_minimum
@@ -225,19 +298,20 @@ def find_minima(case, tip, grid_df, k1_axis, k2_axis, objective, variant, tau) -
         points.append({"k1": x[0], "k2": x[1], "k1_grid": k1_axis[i], "k2_grid": k2_axis[j],
                        "search": "grid", "grid_edge": m["grid_edge"],
                        "next_to_rejected": m["next_to_rejected"]})
-    return _entries(case, tip, points, objective, variant, tau)
+    return _entries(case, tip, points, objective, variant)
 
 
-def cut_minima(case, tip, k2_axis, objective, variant, tau) -> list[dict]:
-    """Local minima of ``objective`` along k1 = 0 by Fig 4's rule
-    (:func:`dualspin.analysis.curves.local_minima`: interior, valid neighbours), refined."""
+def cut_minima(case, tip, cut_df, k2_axis, objective, variant) -> list[dict]:
+    """Local minima of ``objective`` along k1 = 0 (``cut_df``: :func:`closed_form` there) by
+    Fig 4's rule (:func:`dualspin.analysis.curves.local_minima`: interior, valid
+    neighbours), refined."""
     from dualspin.analysis.curves import local_minima, refine_minimum
 
-    z = closed_form(case, tip, 0.0, k2_axis, variant, tau)[objective].to_numpy()
+    z = cut_df[objective].to_numpy()
     points = [{"k1": 0.0, "k2": refine_minimum(k2_axis, z, j)[0], "k1_grid": 0.0,
                "k2_grid": k2_axis[j], "search": "k1=0", "grid_edge": False,
                "next_to_rejected": False} for j in local_minima(z)]
-    return _entries(case, tip, points, objective, variant, tau)
+    return _entries(case, tip, points, objective, variant)
 
 
 # -- the full equations ----------------------------------------------------------------------
@@ -289,12 +363,30 @@ def numerical_rms_wx(tau, wx_bar, sol: kbm.KBMSolution) -> float:
     return float(np.sqrt(sum(k[f"Omega_x{i}"] ** 2 for i in range(7)) / 6.0))
 
 
-def full_equations(case: Case, tip: TipFamily, k1, k2, variant: str, tau, rtol: float,
-                   atol: float, threads: int | None = None) -> pd.DataFrame:
-    """Both objectives from the full equations (batched DOP853) at the tips (k1, k2).
+def check_grids(tau_end: float, dtau: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The sample grid of a confirmation and each measurement's samples on it.
 
-    ``status`` is "" where measured, else why not (not realisable, closed form masked, so no
-    phases to fit against, or the integration failed).
+    The window is rounded up to n whole steps (W = n dtau); the grid has step dtau / 2 up
+    to 2 W. Returns (tau, {check: indices}) for :data:`CHECKS`: ``base`` (W at dtau),
+    ``doubled_window`` (2 W at dtau), ``halved_step`` (W at dtau / 2), so one integration
+    serves all three (the integrator's steps do not depend on the output times).
+    """
+    n = int(np.ceil(tau_end / dtau - 1e-9))
+    tau = 0.5 * dtau * np.arange(4 * n + 1)
+    return tau, {"base": np.arange(0, 2 * n + 1, 2), "doubled_window": np.arange(0, 4 * n + 1, 2),
+                 "halved_step": np.arange(0, 2 * n + 1)}
+
+
+def full_equations(case: Case, tip: TipFamily, k1, k2, variant: str, tau_end: float,
+                   dtau: float, rtol: float, atol: float,
+                   threads: int | None = None) -> dict[str, pd.DataFrame]:
+    """Both objectives from the full equations (batched DOP853) at the tips (k1, k2), in
+    each measurement of :data:`CHECKS` (:func:`check_grids` of ``tau_end``, ``dtau``).
+
+    ``peak_nutation_deg`` is the max of the nutation angle over the samples; ``rms_wx`` the
+    paper's measure read off the integrated omega_x_bar (:func:`numerical_rms_wx`). Each
+    table's ``status`` is "" where measured, else why not (not realisable, closed form
+    masked, so no phases to fit against, or the integration failed).
     """
     from dualspin.analysis.pointing import nutation_angle
     from dualspin.model import batch, eom
@@ -302,29 +394,33 @@ def full_equations(case: Case, tip: TipFamily, k1, k2, variant: str, tau, rtol: 
     k1, k2 = (a.ravel() for a in np.broadcast_arrays(np.asarray(k1, float), np.asarray(k2, float)))
     grid = _shapes(k1, k2, tip)
     n = len(k1)
-    rms = np.full(n, np.nan)
-    peak = np.full(n, np.nan)
+    tau, picks = check_grids(tau_end, dtau)
+    out = {c: {"rms_wx": np.full(n, np.nan), "peak_nutation_deg": np.full(n, np.nan)}
+           for c in CHECKS}
     status = np.where(grid.realisable, "", "not realisable").astype(object)
     idx = np.flatnonzero(grid.realisable)
     cases = [case.with_tip(float(grid.Ix[i]), float(grid.Iy[i]), float(grid.Iz[i])) for i in idx]
     if cases:
         wzp = omega_z_prime(case)  # independent of the tip
         y, st = batch.integrate_batch(batch.params_from_cases(cases), batch.y0_from_cases(cases),
-                                      np.asarray(tau) / wzp, rtol=rtol, atol=atol,
-                                      return_status=True, threads=threads)
+                                      tau / wzp, rtol=rtol, atol=atol, return_status=True,
+                                      threads=threads)
         for r, (i, c) in enumerate(zip(idx, cases, strict=True)):
             if st[r]:
                 status[i] = f"integration failed (status {int(st[r])})"
                 continue
-            H = eom.angular_momentum(y[r], eom.Params.of(c))
-            peak[i] = float(np.degrees(np.max(nutation_angle(H))))
+            theta = nutation_angle(eom.angular_momentum(y[r], eom.Params.of(c)))
             sol = kbm.solve(barred(c), barred_initial(c), variant)
-            if bool(sol.mask):
+            masked = bool(sol.mask)
+            if masked:
                 status[i] = f"closed form masked ({sol.reason[()]})"
-                continue
-            rms[i] = numerical_rms_wx(tau, y[r, 0] / (wzp * case.epsilon), sol)
-    return pd.DataFrame({"k1": k1, "k2": k2, "rms_wx": rms, "peak_nutation_deg": peak,
-                         "status": status.astype(str)})
+            wx = y[r, 0] / (wzp * case.epsilon)
+            for check, sel in picks.items():
+                out[check]["peak_nutation_deg"][i] = float(np.degrees(np.max(theta[sel])))
+                if not masked:
+                    out[check]["rms_wx"][i] = numerical_rms_wx(tau[sel], wx[sel], sol)
+    return {c: pd.DataFrame({"k1": k1, "k2": k2, **v, "status": status.astype(str)})
+            for c, v in out.items()}
 
 
 def stencil(k1: float, k2: float, along_cut: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -336,12 +432,16 @@ def stencil(k1: float, k2: float, along_cut: bool) -> tuple[np.ndarray, np.ndarr
     return K1, K2
 
 
-def verdict(values: np.ndarray) -> tuple[str, tuple[int, ...]]:
-    """confirmed / refuted / inconclusive from full-equation values on a stencil.
+def _border(shape) -> np.ndarray:
+    inner = np.zeros(shape, dtype=bool)
+    inner[tuple(slice(1, s - 1) for s in shape)] = True
+    return ~inner
 
-    ``confirmed``: the least value is at an interior sample; ``refuted``: on the border;
-    ``inconclusive``: a value is missing. Returns the verdict and the least sample's index.
-    """
+
+def verdict(values: np.ndarray) -> tuple[str, tuple[int, ...]]:
+    """One measurement of a stencil: ``confirmed`` when its least value is at an interior
+    sample, ``refuted`` on the border, ``inconclusive`` when a value is missing. Returns the
+    word and the least sample's index (:func:`judge` combines three measurements)."""
     v = np.asarray(values, float)
     if not np.all(np.isfinite(v)):
         return Verdict.INCONCLUSIVE, ()
@@ -350,39 +450,115 @@ def verdict(values: np.ndarray) -> tuple[str, tuple[int, ...]]:
     return (Verdict.CONFIRMED if inside else Verdict.REFUTED), tuple(int(a) for a in at)
 
 
-def confirm(case, tip, entries: list[dict], variant, tau, rtol, atol, threads=None) -> None:
-    """Add ``full_equations`` (values, closed-form error, verdict) to each entry, in place.
+def margin(values: np.ndarray) -> float:
+    """The least border value minus the least interior value of a stencil: > 0 when the
+    stencil holds a minimum inside, by that much."""
+    v = np.asarray(values, float)
+    b = _border(v.shape)
+    return float(np.min(v[b]) - np.min(v[~b]))
 
-    All stencils are integrated in one batch.
+
+def judge(measured: dict[str, np.ndarray]) -> dict:
+    """The verdict of a candidate from its stencil measured in each of :data:`CHECKS`.
+
+    ``measured``: {check: stencil values}, all at the same points. The resolution of the
+    measurement is what refining it moves: r = the largest |doubled_window - base| and
+    |halved_step - base| over the stencil. Then
+
+    * ``confirmed``: a minimum inside the stencil in every measurement, by a margin
+      (:func:`margin`) above r;
+    * ``refuted``: no minimum inside under the doubled window (a window artefact: the
+      objective rises where the base window ends) or the halved step (a sampling artefact:
+      the base samples miss a maximum), or in the base measurement the border is lower by
+      more than r (the full equations keep falling that way);
+    * ``inconclusive``: a value is missing, or a minimum everywhere but by at most r.
+
+    Returns verdict, reason, resolution r and each check's margin.
     """
-    pts = [stencil(e["k1"], e["k2"], e["search"] == "k1=0") for e in entries]
-    if not pts:
-        return
-    K1 = np.concatenate([p[0].ravel() for p in pts])
-    K2 = np.concatenate([p[1].ravel() for p in pts])
-    log.info("confirming %d minima: %d full-equation runs", len(entries), len(K1))
-    num = full_equations(case, tip, K1, K2, variant, tau, rtol, atol, threads)
-    start = 0
-    for e, (s1, s2) in zip(entries, pts, strict=True):
-        rows = num.iloc[start : start + s1.size]
-        start += s1.size
+    v = {c: np.asarray(measured[c], float) for c in CHECKS}
+    if not all(np.all(np.isfinite(x)) for x in v.values()):
+        return {"verdict": Verdict.INCONCLUSIVE, "reason": "a stencil sample could not be measured",
+                "resolution": None, "margins": None}
+    r = float(max(np.max(np.abs(v[c] - v["base"])) for c in ("doubled_window", "halved_step")))
+    m = {c: margin(x) for c, x in v.items()}
+    out = {"resolution": r, "margins": m}
+    why = {"doubled_window": "a window artefact: no minimum inside the stencil over the doubled "
+                             "window",
+           "halved_step": "a sampling artefact: no minimum inside the stencil at half the step"}
+    if m["base"] > 0:
+        for c, text in why.items():
+            if m[c] <= 0:
+                return {**out, "verdict": Verdict.REFUTED, "reason": text}
+    if m["base"] < -r:
+        return {**out, "verdict": Verdict.REFUTED,
+                "reason": "the full equations keep falling beyond the stencil's border"}
+    if min(m.values()) > r:
+        return {**out, "verdict": Verdict.CONFIRMED,
+                "reason": "a minimum inside the stencil in every "
+                f"measurement, by at least {min(m.values()):.3g} > resolution {r:.3g}"}
+    return {**out, "verdict": Verdict.INCONCLUSIVE, "reason": f"the stencil's margin "
+            f"{min(m.values()):.3g} is within the measurement's resolution {r:.3g}"}
+
+
+def check_window(cf: pd.DataFrame, tau_cap: float, dtau_cap: float) -> dict:
+    """The window and step of a stencil's measurements, from its closed-form windows
+    (``window_tau_end``, ``window_dtau`` of :func:`closed_form`): the longest window and
+    the finest step over its points (so all are measured at one resolution), the step at
+    most ``dtau_cap``, the window at most ``tau_cap``. ``ok`` is False (with ``reason``)
+    when that cap shortens the window or a point has none (closed form masked there): its
+    measurements are then made over what is allowed, but cannot confirm anything."""
+    w, d = cf["window_tau_end"].to_numpy(), cf["window_dtau"].to_numpy()
+    good = np.isfinite(w) & np.isfinite(d)
+    needed = float(np.max(w[good])) if good.any() else np.inf
+    dtau = float(min(np.min(d[good]), dtau_cap)) if good.any() else float(dtau_cap)
+    out = {"tau_end": float(min(needed, tau_cap)), "dtau": dtau, "needed_tau_end": needed,
+           "beats": envelope.BEATS, "samples_per_period": envelope.SAMPLES_PER_PERIOD}
+    if not good.all():
+        return {**out, "ok": False, "reason": "no measurement window where the closed form "
+                "is masked"}
+    if needed > tau_cap:
+        return {**out, "ok": False, "reason": f"its window ({envelope.BEATS} periods of the "
+                f"slowest beat) tau = {needed:.4g} is longer than design.tau_end = {tau_cap:g}"}
+    return {**out, "ok": True, "reason": ""}
+
+
+def confirm(case, tip, entries: list[dict], variant, tau_cap, dtau_cap, rtol, atol,
+            threads=None) -> None:
+    """Add ``full_equations`` (values, closed-form error, verdict, the window and step
+    measured at and the resolution) to each entry, in place (one batch per candidate)."""
+    for e in entries:
         obj = e["objective"]
-        vals = rows[obj].to_numpy().reshape(s1.shape)
+        s1, s2 = stencil(e["k1"], e["k2"], e["search"] == "k1=0")
+        win = check_window(closed_form(case, tip, s1, s2, variant), tau_cap, dtau_cap)
         centre = tuple(s // 2 for s in s1.shape)
-        word, at = verdict(vals)
-        here = {o: float(rows[o].to_numpy().reshape(s1.shape)[centre]) for o in OBJECTIVES}
+        log.info("confirming %s minimum at (%.4f, %.4f): %d runs over tau <= %.4g, "
+                 "dtau %.3g", obj, e["k1"], e["k2"], s1.size, 2 * win["tau_end"],
+                 win["dtau"] / 2)
+        num = full_equations(case, tip, s1, s2, variant, win["tau_end"], win["dtau"], rtol,
+                             atol, threads)
+        vals = {c: t[obj].to_numpy().reshape(s1.shape) for c, t in num.items()}
+        judged = judge(vals)
+        if not win["ok"]:
+            judged = {**judged, "verdict": Verdict.INCONCLUSIVE, "reason": win["reason"]}
+        here = {o: float(num["base"][o].to_numpy().reshape(s1.shape)[centre]) for o in OBJECTIVES}
+        word, at = verdict(vals["base"])
         e["full_equations"] = {
+            "window": {k: v for k, v in win.items() if k not in ("ok", "reason")},
             **here,
             "closed_form_relative_error": {
                 o: (e["closed_form"][o] - here[o]) / here[o] if here[o] else np.nan
                 for o in OBJECTIVES
             },
-            "verdict": word,
+            **judged,
             "least_sample": (
-                {"k1": float(s1[at]), "k2": float(s2[at]), obj: float(vals[at])} if at else None
+                {"k1": float(s1[at]), "k2": float(s2[at]), obj: float(vals["base"][at])}
+                if at else None
             ),
-            "stencil": {"k1": s1.tolist(), "k2": s2.tolist(), obj: vals.tolist()},
-            "status": sorted({s for s in rows["status"] if s}),
+            "stencil": {"k1": s1.tolist(), "k2": s2.tolist(), obj: vals["base"].tolist()},
+            "checks": {c: {"tau_end": float(win["tau_end"] * CHECKS[c][0]),
+                           "dtau": float(win["dtau"] / CHECKS[c][1]), obj: vals[c].tolist()}
+                       for c in CHECKS},
+            "status": sorted({s for s in num["base"]["status"] if s}),
         }
 
 
@@ -391,12 +567,14 @@ def design(case: Case, tip: TipFamily, spec: dict, variant: str, integrator: dic
     """The design search of the module docstring: (result, closed-form grid table).
 
     ``spec``: k1, k2 ({min, max, n} axes), cut_n (samples of the k1 = 0 line), candidates
-    (minima per objective and search to confirm, unflagged ones first), tau_end and dtau
-    (the window of both objectives and of the full-equation check). ``integrator``: rtol,
-    atol.
+    (minima per objective and search to confirm, unflagged ones first), tau_end (the
+    longest window a confirmation may integrate; a candidate whose measurement window is
+    longer is inconclusive) and dtau (the longest step it may take). ``integrator``: rtol,
+    atol. ``result["flatness"][objective][search]`` says where an objective is flat (then
+    it lists no minima there); each confirmed-or-not minimum's ``full_equations`` holds the
+    window, the step and the resolution it was measured at.
     """
     from dualspin.analysis.sweep import axis
-    from dualspin.model.integrate import time_grid
 
     if variant not in kbm.VARIANTS:
         raise ParameterError("variant", f"must be one of {kbm.VARIANTS}, got {variant!r}")
@@ -410,23 +588,35 @@ def design(case: Case, tip: TipFamily, spec: dict, variant: str, integrator: dic
     cand = spec["candidates"]
     if isinstance(cand, bool) or not isinstance(cand, int) or cand < 1:
         raise ParameterError("design.candidates", f"must be an integer >= 1, got {cand!r}")
-    tau = time_grid(spec["tau_end"], spec["dtau"], key="design.tau_end")
-    grid_df = objective_grid(case, tip, k1_axis, k2_axis, variant, tau)
-    minima = {}
+    for key in ("tau_end", "dtau"):
+        v = spec[key]
+        if isinstance(v, bool) or not isinstance(v, int | float) or not np.isfinite(v) or v <= 0:
+            raise ParameterError(f"design.{key}", f"must be a finite number > 0, got {v!r}")
+    grid_df = objective_grid(case, tip, k1_axis, k2_axis, variant)
+    cut = k1_axis[0] <= 0.0 <= k1_axis[-1]
+    cut_axis = np.linspace(k2_axis[0], k2_axis[-1], n_cut)
+    cut_df = closed_form(case, tip, 0.0, cut_axis, variant) if cut else None
+    minima, flat = {}, {}
     for obj in OBJECTIVES:
-        found = find_minima(case, tip, grid_df, k1_axis, k2_axis, obj, variant, tau)
-        if k1_axis[0] <= 0.0 <= k1_axis[-1]:
-            cut_axis = np.linspace(k2_axis[0], k2_axis[-1], n_cut)
-            found += cut_minima(case, tip, cut_axis, obj, variant, tau)
+        flat[obj] = {"grid": flatness(grid_df[obj], grid_df[f"{obj}_error"])}
+        found = ([] if flat[obj]["grid"]["flat"] else
+                 find_minima(case, tip, grid_df, k1_axis, k2_axis, obj, variant))
+        if cut:
+            flat[obj]["k1=0"] = flatness(cut_df[obj], cut_df[f"{obj}_error"])
+            if not flat[obj]["k1=0"]["flat"]:
+                found += cut_minima(case, tip, cut_df, cut_axis, obj, variant)
         minima[obj] = found
-        log.info("%s: %d local minima", obj, len(found))
+        log.info("%s: %d local minima%s", obj, len(found), "".join(
+            f"; {where} {f['message']}" for where, f in flat[obj].items() if f["flat"]))
+
     def flagged(m):  # unflagged minima first, each group by closed-form value
         return m["grid_edge"] or m["next_to_rejected"]
 
     chosen = [e for obj in OBJECTIVES for where in ("grid", "k1=0")
               for e in sorted([m for m in minima[obj] if m["search"] == where],
                               key=flagged)[:cand]]
-    confirm(case, tip, chosen, variant, tau, integrator["rtol"], integrator["atol"], threads)
+    confirm(case, tip, chosen, variant, spec["tau_end"], spec["dtau"], integrator["rtol"],
+            integrator["atol"], threads)
     best = {obj: _best([m for m in minima[obj] if "full_equations" in m], obj)
             for obj in OBJECTIVES}
     valid = grid_df["flags"] == ""
@@ -435,14 +625,18 @@ def design(case: Case, tip: TipFamily, spec: dict, variant: str, integrator: dic
         "tip": {"mass": tip.mass, "density": tip.density, "model": tip.model},
         "case_k": list(case.k),
         "variant": variant,
+        "error_variant": _other_variant(variant),
         "objectives": OBJECTIVES,
-        "window": {"tau_end": float(tau[-1]), "dtau": spec["dtau"]},
+        "window": {"max_tau_end": float(spec["tau_end"]), "max_dtau": float(spec["dtau"]),
+                   "beats": envelope.BEATS,
+                   "samples_per_period": envelope.SAMPLES_PER_PERIOD},
         "grid": {"k1": spec["k1"], "k2": spec["k2"], "cut_n": n_cut,
                  "valid_points": int(valid.sum()), "rejected_points": int((~valid).sum()),
                  "rejected_reasons": sorted(set(grid_df.loc[~valid, "flags"]))},
+        "flatness": flat,
         "basin_radius": BASIN,
         "stencil_samples": STENCIL,
-        "case_closed_form": _at_case(case, variant, tau),
+        "case_closed_form": _at_case(case, variant),
         "minima": minima,
         "best": best,
     }
@@ -458,23 +652,26 @@ def _best(entries: list[dict], objective: str) -> dict | None:
     if not pool:
         return None
     e = min(pool, key=lambda e: e["full_equations"][objective])
+    fe = e["full_equations"]
     return {"k1": e["k1"], "k2": e["k2"], "search": e["search"], "inertia": e["inertia"],
-            "closed_form": e["closed_form"][objective],
-            "full_equations": e["full_equations"][objective],
-            "verdict": e["full_equations"]["verdict"]}
+            "closed_form": e["closed_form"][objective], "full_equations": fe[objective],
+            "verdict": fe["verdict"], "reason": fe["reason"], "window": fe["window"],
+            "resolution": fe["resolution"]}
 
 
-def _at_case(case: Case, variant: str, tau) -> dict:
+def _at_case(case: Case, variant: str) -> dict:
     """Both closed-form objectives at the case's own tip."""
-    from dualspin.analysis.sweep import ShapeGrid, kbm_map, peak_nutation
+    from dualspin.analysis.sweep import ShapeGrid, kbm_map
 
     k1, k2 = case.k
     g = ShapeGrid(np.array([k1]), np.array([k2]), np.array([case.Ix]), np.array([case.Iy]),
                   np.array([case.Iz]), np.array([True]))
     df = kbm_map(case, g, "case", variant)
-    peak, _, _ = peak_nutation(case, g, variant, tau)
+    peak = _torus_nutation(case, g, variant)
     return {"k1": k1, "k2": k2, "rms_wx": float(df.rms_wx.iloc[0]),
-            "peak_nutation_deg": float(peak[0]), "flags": str(df["flags"].iloc[0])}
+            "peak_nutation_deg": float(peak["peak"][0]),
+            "peak_nutation_resolution_deg": float(peak["res"][0]),
+            "flags": str(df["flags"].iloc[0])}
 
 
 def best_case(case: Case, tip: TipFamily, result: dict, objective: str = "rms_wx") -> Case | None:
@@ -483,6 +680,11 @@ def best_case(case: Case, tip: TipFamily, result: dict, objective: str = "rms_wx
     if b is None:
         return None
     return replace(tip.case_at(case, b["k1"], b["k2"]), name=f"{case.name}_best_{objective}")
+
+
+MINIMA_COLUMNS = ("objective", "search", "k1", "k2", "gamma", "closed_form", "full_equations",
+                  "relative_error", "verdict", "tau_end", "dtau", "resolution",
+                  "basin_min_rise", "grid_edge", "next_to_rejected")
 
 
 def minima_table(result: dict) -> pd.DataFrame:
@@ -497,7 +699,10 @@ def minima_table(result: dict) -> pd.DataFrame:
                 "full_equations": fe.get(obj, np.nan),
                 "relative_error": fe.get("closed_form_relative_error", {}).get(obj, np.nan),
                 "verdict": fe.get("verdict", "not checked"),
+                "tau_end": (fe.get("window") or {}).get("tau_end", np.nan),
+                "dtau": (fe.get("window") or {}).get("dtau", np.nan),
+                "resolution": fe.get("resolution", np.nan),
                 "basin_min_rise": e["basin"]["min_rise"], "grid_edge": e["grid_edge"],
                 "next_to_rejected": e["next_to_rejected"],
             })
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=MINIMA_COLUMNS)
