@@ -109,11 +109,14 @@ def linear_matrix(p: eom.Params, spin: SteadySpin) -> np.ndarray:
     Rows of M (omega_x', omega_y', alpha'') = F, M = [[A, 0, 0], [0, A, Iy], [0, Iy, Iy]]:
     F_x = -(H - A W) w_y + W (D + Iy) alpha',  F_y = (H - A W) w_x + D W^2 alpha,
     F_alpha = -D W w_x + (D W^2 - K_y) alpha - c_y alpha', W = Omega_0, D = Ix - Iz.
-    ``spin.h_a`` may be an array (shape S): G then has shape S + (4, 4).
+    ``spin`` and the fields of ``p`` may be arrays broadcasting to a shape S: G then has
+    shape S + (4, 4).
     """
     W = np.asarray(spin.omega_0(p), dtype=float)
     H, D = spin.H, p.Ix - p.Iz
-    F = np.zeros(W.shape + (3, 4))
+    S = np.broadcast_shapes(W.shape, *(np.shape(v) for v in (*p, H)))
+    W = np.broadcast_to(W, S)
+    F = np.zeros(S + (3, 4))
     F[..., 0, _Y] = -(H - p.A * W)
     F[..., 0, _ALPHA_DOT] = W * (D + p.Iy)
     F[..., 1, _X] = H - p.A * W
@@ -121,9 +124,11 @@ def linear_matrix(p: eom.Params, spin: SteadySpin) -> np.ndarray:
     F[..., 2, _X] = -D * W
     F[..., 2, _ALPHA] = D * W * W - p.K_y
     F[..., 2, _ALPHA_DOT] = -p.c_y
-    M = np.array([[p.A, 0.0, 0.0], [0.0, p.A, p.Iy], [0.0, p.Iy, p.Iy]])
+    M = np.zeros(S + (3, 3))
+    M[..., 0, 0] = M[..., 1, 1] = p.A
+    M[..., 1, 2] = M[..., 2, 1] = M[..., 2, 2] = p.Iy
     acc = np.linalg.inv(M) @ F
-    G = np.zeros(W.shape + (4, 4))
+    G = np.zeros(S + (4, 4))
     G[..., _X, :], G[..., _Y, :], G[..., _ALPHA_DOT, :] = acc[..., 0, :], acc[..., 1, :], \
         acc[..., 2, :]
     G[..., _ALPHA, _ALPHA_DOT] = 1.0
@@ -132,27 +137,31 @@ def linear_matrix(p: eom.Params, spin: SteadySpin) -> np.ndarray:
 
 def quadratic_forms(p: eom.Params, spin: SteadySpin) -> dict[str, np.ndarray]:
     """Q, P, R, N (4x4, symmetric) of E_n, Omega_0 - omega_z, alpha'^2, H_x^2 + H_y^2
-    (shape S + (4, 4) for an array ``spin.h_a`` of shape S)."""
+    (shape S + (4, 4) for ``spin`` and fields of ``p`` broadcasting to a shape S)."""
     W = np.asarray(spin.omega_0(p), dtype=float)
     H, D = spin.H, p.Ix - p.Iz
-    hx = np.zeros(W.shape + (4,))  # H_x = A w_x - D W alpha (first order)
+    S = np.broadcast_shapes(W.shape, *(np.shape(v) for v in (*p, H)))
+    W = np.broadcast_to(W, S)
+    hx = np.zeros(S + (4,))  # H_x = A w_x - D W alpha (first order)
     hx[..., _X], hx[..., _ALPHA] = p.A, -D * W
-    hy = np.array([0.0, p.A, 0.0, p.Iy])  # H_y = A w_y + Iy alpha'
-    N = 2.0 * (hx[..., :, None] * hx[..., None, :] + np.outer(hy, hy))
-    e2 = np.zeros(W.shape + (4, 4))  # E_2 - D W^2 alpha^2 / 2 with the cross terms of Eq 4
+    hy = np.zeros(S + (4,))  # H_y = A w_y + Iy alpha'
+    hy[..., _Y], hy[..., _ALPHA_DOT] = p.A, p.Iy
+    N = 2.0 * (hx[..., :, None] * hx[..., None, :] + hy[..., :, None] * hy[..., None, :])
+    e2 = np.zeros(S + (4, 4))  # E_2 - D W^2 alpha^2 / 2 with the cross terms of Eq 4
     e2[..., _X, _X] = e2[..., _Y, _Y] = p.A
     e2[..., _Y, _ALPHA_DOT] = e2[..., _ALPHA_DOT, _Y] = p.Iy
     e2[..., _ALPHA_DOT, _ALPHA_DOT] = p.Iy
     e2[..., _ALPHA, _ALPHA] = p.K_y - D * W * W
     w = W[..., None, None]
+    H = np.asarray(H, dtype=float)[..., None, None]
     Q = e2 - w * N / (2.0 * H)
     P = N / (2.0 * H)
     P[..., _ALPHA, _X] -= D
     P[..., _X, _ALPHA] -= D
     P[..., _ALPHA, _ALPHA] += 2.0 * D * W
-    R = np.zeros(W.shape + (4, 4))
+    R = np.zeros(S + (4, 4))
     R[..., _ALPHA_DOT, _ALPHA_DOT] = 2.0
-    return {"Q": Q, "P": P / p.C, "R": R, "N": N}
+    return {"Q": Q, "P": P / np.asarray(p.C, dtype=float)[..., None, None], "R": R, "N": N}
 
 
 class Mode(NamedTuple):
@@ -167,7 +176,7 @@ class Mode(NamedTuple):
     sign: float  # sign of E_n on the mode: +1 sink stabilises, -1 it destabilises
 
 
-def nutation_mode(p: eom.Params, spin: SteadySpin) -> Mode:
+def nutation_mode(p: eom.Params, spin: SteadySpin, strict: bool = True) -> Mode:
     """The undamped nutation mode and its averages per unit nutation energy.
 
     Of the two oscillations of the linearised motion, the one whose angular momentum
@@ -178,7 +187,11 @@ def nutation_mode(p: eom.Params, spin: SteadySpin) -> Mode:
     p : eom.Params
         The craft's parameters (damping ignored).
     spin : SteadySpin
-        The steady spin (H [kg m²/s], h_a [kg m²/s]); ``spin.h_a`` may be an array (shape S).
+        The steady spin (H [kg m²/s], h_a [kg m²/s]). ``spin`` and the fields of ``p``
+        may be arrays broadcasting together to a shape S.
+    strict : bool, optional
+        Raise on an unstable linearisation or one without two oscillatory modes (default);
+        with False, such entries are NaN instead.
 
     Returns
     -------
@@ -189,17 +202,22 @@ def nutation_mode(p: eom.Params, spin: SteadySpin) -> Mode:
     Raises
     ------
     DualspinError
-        If the linearised motion is unstable or has not two oscillatory modes.
+        If ``strict`` and the linearised motion is unstable or has not two oscillatory
+        modes.
     """
     lam, vec = np.linalg.eig(linear_matrix(p._replace(c_y=0.0), spin))
     forms = quadratic_forms(p, spin)
     avg = {name: np.real(np.einsum("...ik,...ij,...jk->...k", np.conj(vec), M, vec))
            for name, M in forms.items()}  # Re(v_k^H M v_k) per eigenvector k
     upper = lam.imag > 0
-    if np.any(np.abs(lam.real) > 1e-9 * np.abs(lam)):
+    unstable = np.any(np.abs(lam.real) > 1e-9 * np.abs(lam), axis=-1)
+    not_two = upper.sum(axis=-1) != 2
+    if strict and np.any(unstable):
         raise DualspinError(f"linearised motion is unstable at h_a = {spin.h_a}")
-    if not np.all(upper.sum(axis=-1) == 2):
+    if strict and np.any(not_two):
         raise DualspinError(f"not two oscillatory modes at h_a = {spin.h_a}")
+    if np.any(not_two):  # take any upper root; the entry is NaN below
+        upper = upper | not_two[..., None]
     weight = np.where(upper, avg["N"] / np.abs(avg["Q"]), -np.inf)
     k = np.argmax(weight, axis=-1)[..., None]
 
@@ -208,8 +226,14 @@ def nutation_mode(p: eom.Params, spin: SteadySpin) -> Mode:
 
     Q = pick(avg["Q"])
     v = np.take_along_axis(vec, k[..., None, :], axis=-1)[..., 0]
-    return Mode(pick(lam.imag), v, pick(avg["P"]) / Q, pick(avg["R"]) / Q, pick(avg["N"]) / Q,
+    mode = Mode(pick(lam.imag), v, pick(avg["P"]) / Q, pick(avg["R"]) / Q, pick(avg["N"]) / Q,
                 np.sign(Q))
+    bad = unstable | not_two
+    if strict or not np.any(bad):
+        return mode
+    nan = np.where(bad, np.nan, 1.0)
+    return Mode(mode.frequency * nan, v * nan[..., None], mode.p * nan, mode.q * nan,
+                mode.n * nan, mode.sign * nan)
 
 
 def rate(p: eom.Params, spin: SteadySpin, torque: float) -> float:

@@ -68,8 +68,9 @@ def shape_k(inertia) -> tuple[float, float]:
 def tip_inertia(k1, k2, mass: float, density: float, model: str = "box"):
     """Principal inertias (Ix, Iy, Iz) [kg m^2] of a homogeneous tip of the given shape.
 
-    Vectorised over k1, k2. Points outside the open square |k1|, |k2| < 1 are not
-    realisable and give NaN; callers that need a mask use :func:`realisable_k`.
+    Vectorised over k1, k2 (and over mass and density, broadcasting with them). Points
+    outside the open square |k1|, |k2| < 1 are not realisable and give NaN; callers that
+    need a mask use :func:`realisable_k`.
     """
     if model not in MODEL_NAMES:
         raise ParameterError(
@@ -79,9 +80,9 @@ def tip_inertia(k1, k2, mass: float, density: float, model: str = "box"):
         ref = tip_inertia(EQ63_ANCHOR["k1"], EQ63_ANCHOR["k2"], mass, density, "box")[0]
         scale = EQ63_ANCHOR["inertia"][0] / ref
         return tuple(scale * v for v in tip_inertia(k1, k2, mass, density, "box"))
-    if not mass > 0:
+    if not np.all(np.asarray(mass) > 0):
         raise ParameterError("tip.shape.mass", f"must be > 0, got {mass}")
-    if not density > 0:
+    if not np.all(np.asarray(density) > 0):
         raise ParameterError("tip.shape.density", f"must be > 0, got {density}")
     sm = SHAPE_MODELS[model]
     ix, iy, iz = inertia_ratios(k1, k2)
@@ -91,7 +92,7 @@ def tip_inertia(k1, k2, mass: float, density: float, model: str = "box"):
     p = np.where(ok, p, np.nan)
     # d_i^2 = s * p_i / (m kappa_i) for the unknown scale s = Ix; volume fixes s.
     kappa = np.asarray(sm.kappa).reshape(3, *([1] * p[0].ndim))
-    volume = mass / density
+    volume = np.asarray(mass, dtype=float) / np.asarray(density, dtype=float)
     with np.errstate(invalid="ignore"):
         root = np.sqrt(np.prod(p / (mass * kappa), axis=0))
         s = (volume / (sm.nu * root)) ** (2.0 / 3.0)

@@ -9,6 +9,8 @@ import logging
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from dualspin import kbm
 from dualspin.analysis import design as design_mod
 from dualspin.analysis import sweep
@@ -132,3 +134,99 @@ def run_map(case: Case, tip, k1: dict, k2: dict, cut_n: int, variant: str, out_d
                                             out / "fig_validity.pdf", out / "fig_validity.png")
     write_json(info, out / "map.json")
     return info
+
+
+# -- the robust design of a spec --------------------------------------------------------------
+ROBUST_FILES = {  # output -> file name in the output directory
+    "json": "design.json", "candidates": "design_candidates.parquet",
+    "samples": "design_samples.parquet", "region_pdf": "design_region.pdf",
+    "region_png": "design_region.png", "pareto_pdf": "design_pareto.pdf",
+    "pareto_png": "design_pareto.png", "hist_pdf": "design_histogram.pdf",
+    "hist_png": "design_histogram.png", "rrd": "design_worst.rrd",
+}
+
+
+def robust_paths(out_dir, rrd: bool = True) -> dict[str, Path]:
+    """Where :func:`run_robust` writes, in ``out_dir``."""
+    return {k: Path(out_dir) / v for k, v in ROBUST_FILES.items() if rrd or k != "rrd"}
+
+
+def robust_search(spec, candidates_path, progress=None) -> dict:
+    """The closed-form search of a spec: writes the candidate table, returns the result."""
+    import pandas as pd
+
+    from dualspin.analysis import robust
+
+    result, table = robust.search(spec, progress=progress)
+    result["variables"] = list(spec.axes)
+    result["spec_echo"] = spec.raw
+    write_table(pd.DataFrame(table), candidates_path, key="candidates")
+    return result
+
+
+def robust_finish(spec, result: dict, table, samples, paths: dict, integrator: Integrator,
+                  live=None) -> dict:
+    """Verdicts from the confirmation samples, figures, the recording of the best design at
+    its worst sample, and design.json (written last)."""
+    import pandas as pd
+
+    from dualspin.analysis import robust
+    from dualspin.output.figures import design_spec as figures_design
+
+    robust.confirmation(spec, result, {c: samples[c].to_numpy() for c in samples.columns})
+    closed = []
+    for label, conf in result["confirmation"].items():
+        cf = robust.closed_form_samples(spec, conf["variables"])
+        conf["closed_form"] = {r: {k: float(v[0]) for k, v in robust.quantiles(
+            r, cf[r][None, :], spec.confidence, spec.statement_confidence).items()}
+            for r in spec.measured}
+        closed.append(pd.DataFrame({"design": label, **{r: cf[r] for r in spec.measured}}))
+    closed_df = pd.concat(closed, ignore_index=True) if closed else pd.DataFrame(
+        {"design": [], **{r: [] for r in spec.measured}})
+    names = list(spec.axes)
+    x, y = (names + names)[:2] if len(names) >= 2 else (names[0], names[0])
+    result["figures"] = {
+        "region": figures_design.fig_region(table, result, x, y, paths["region_pdf"],
+                                            paths["region_png"]),
+        "pareto": figures_design.fig_pareto(result, paths["pareto_pdf"], paths["pareto_png"]),
+    }
+    hist_col = "pointing" if "pointing" in spec.measured else spec.measured[0]
+    result["figures"]["histogram"] = figures_design.fig_histograms(
+        samples if len(samples) else pd.DataFrame({"design": [], hist_col: []}), closed_df,
+        spec.requirements.get(hist_col), paths["hist_pdf"], paths["hist_png"], hist_col)
+    write_table(samples, paths["samples"], key="samples")
+    result["recording"] = None
+    best = result["confirmation"].get("best")
+    if paths.get("rrd") is not None and best and best.get("worst_sample") is not None:
+        from dualspin.output.recording import record_run
+
+        case = robust.sample_case(spec, best["variables"], best["worst_sample"])
+        tau = np.linspace(0.0, best["window"]["tau_end_max"],
+                          int(np.ceil(best["window"]["tau_end_max"] /
+                                      best["window"]["dtau_max"])) + 1)
+        variants = (spec.variant,) if case.c_y == 0.0 else ()
+        record_run(paths["rrd"], case, tau / omega_z_prime(case), integrator,
+                   variants=variants, live=live, boresight=spec.pointing["boresight"],
+                   properties={"design": {**best["variables"],
+                                          "sample": best["worst_sample"],
+                                          "verdict": best["verdict"]}})
+        result["recording"] = {"path": paths["rrd"].name, "sample": best["worst_sample"]}
+    write_json(result, paths["json"])
+    return result
+
+
+def run_robust(spec, out_dir, integrator: Integrator | None = None, rrd: bool = True,
+               live=None, progress=None, threads: int | None = None) -> dict:
+    """The whole robust design of a spec in one process (``dualspin design SPEC``): search,
+    confirmation (one chunk), verdicts and every output of :data:`ROBUST_FILES`."""
+    import pandas as pd
+
+    from dualspin.analysis import robust
+
+    integrator = integrator or Integrator()
+    paths = robust_paths(out_dir, rrd)
+    result = robust_search(spec, paths["candidates"], progress)
+    table = pd.read_parquet(paths["candidates"])
+    cols = robust.confirm_chunk(spec, result, 1, 1, integrator.rtol, integrator.atol, threads)
+    samples = pd.DataFrame(cols) if cols else pd.DataFrame({"design": [], "sample": []})
+    return robust_finish(spec, result, table, samples, paths, integrator, live)

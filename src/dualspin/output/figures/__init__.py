@@ -13,6 +13,7 @@ points, trust levels and minima come from :mod:`dualspin.analysis` through resul
 * :mod:`~dualspin.output.figures.epsilon`: max error vs epsilon (order of accuracy).
 * :mod:`~dualspin.output.figures.pointing`: nutation angle vs tau and the peak-nutation map.
 * :mod:`~dualspin.output.figures.design`: the design search over the tip shape.
+* :mod:`~dualspin.output.figures.design_spec`: a robust design of a design spec.
 * :mod:`~dualspin.output.figures.maneuver`: spin-up, energy sink and resonance passage.
 * :mod:`~dualspin.output.figures.peer`: the Basilisk cross-check.
 

@@ -1,0 +1,1 @@
+"""JSON Schemas of the inputs that are not case files (design specs)."""
