@@ -91,6 +91,11 @@ maneuver:                                   # beyond the paper: rotor torque and
     samples: 1601
   resonance: {gammas: [1.3, 0.8], torques: [20.0, 50.0, 100.0, 200.0, 500.0, 1000.0, 2000.0], samples: 2001}
 
+robust_design:                              # the robust design tool on each design spec
+  specs: [config/designs/paper_craft.yaml, config/designs/small_platform.yaml]
+  chunks: 4                                 # scatter chunks of each full-equation confirmation
+  confirm_samples: null                     # each spec's own (default 1000)
+
 design:                                     # the design tool on every validation case
   k1: {min: -0.95, max: 0.95, n: 39}        # closed-form search grid (step 0.05)
   k2: {min: -0.95, max: 0.95, n: 39}

@@ -59,6 +59,10 @@ maneuver:
     spans: 0.2
     samples: 201
   resonance: {gammas: [1.3, 0.8], torques: [100.0, 2000.0], samples: 501}
+robust_design:
+  specs: [config/designs/small_platform.yaml]
+  chunks: 2
+  confirm_samples: 100
 design:
   k1: {min: -0.9, max: 0.9, n: 7}
   k2: {min: -0.9, max: 0.9, n: 7}

@@ -145,7 +145,7 @@ wildcard_constraints:
 # The pipeline's stages by output directory (group targets in targets.smk).
 STAGE_DIRS = {
     "audit": ("results/derivation/",),
-    "maps": ("results/sweep/", "results/pointing/", "results/design/"),
+    "maps": ("results/sweep/", "results/pointing/", "results/design/", "results/robust/"),
     "validation": ("results/validation/",),
     "figures": ("paper_figures/", "results/figures/"),
     "recordings": ("results/rerun/",),

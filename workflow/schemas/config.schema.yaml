@@ -317,6 +317,31 @@ properties:
         default: [1.0e-9, 1.0e-10, 1.0e-11, 1.0e-12, 1.0e-13]
       target: {type: number, exclusiveMinimum: 0, default: 1.0e-8,
                description: "rad/s, agreement target in the rates"}
+  robust_design:
+    description: >-
+      The robust design tool on design specs: each spec's closed-form search over its
+      variables and tolerance samples, then the confirmation of the chosen designs with the
+      full equations in scatter chunks, gathered into results/robust/{spec}/design.json.
+    type: object
+    additionalProperties: false
+    required: [specs, chunks]
+    properties:
+      specs:
+        description: design spec files (YAML; see docs/reference/design_spec), one design each
+        type: array
+        minItems: 0
+        items: {type: string}
+      chunks:
+        description: scatter chunks of each spec's full-equation confirmation (one job each)
+        type: integer
+        minimum: 1
+        maximum: 64
+      confirm_samples:
+        description: >-
+          tolerance samples of the confirmation when set, replacing each spec's own
+          (tolerances.confirm_samples, default 1000); the test preset uses fewer
+        type: [integer, "null"]
+        minimum: 1
   design:
     description: >-
       The design tool run on every validation case: local minima of the closed-form

@@ -1,0 +1,114 @@
+# The robust design tool on each design spec: closed-form search -> full-equation
+# confirmation in scatter chunks -> verdicts, figures, recording and design.json.
+import yaml
+
+ROBUST = config["robust_design"]
+ROBUST_SPECS = {Path(p).stem: p for p in ROBUST["specs"]}
+ROBUST_CHUNKS = range(1, ROBUST["chunks"] + 1)
+
+
+def _check_specs():
+    """Read and validate every design spec the config names; stop before any job starts."""
+    from dualspin.analysis.robust import load_spec, with_confirm_samples
+
+    for i, path in enumerate(ROBUST["specs"]):
+        try:
+            with_confirm_samples(load_spec(path), ROBUST["confirm_samples"])
+        except ParameterError as exc:
+            _stop(f"config robust_design.specs[{i}]: design spec {path}: {exc}")
+
+
+_check_specs()
+
+
+def robust_spec_files(w):
+    """The spec and the base case it names (relative to the spec's directory)."""
+    spec = ROBUST_SPECS[w.spec]
+    base = Path(yaml.safe_load(Path(spec).read_text())["base"])
+    return {
+        "spec": spec,
+        "base": str(base if base.is_absolute() else Path(spec).parent / base),
+    }
+
+
+rule robust_search:
+    input:
+        unpack(robust_spec_files),
+    output:
+        search="results/robust/{spec}/search.json",
+        candidates="results/robust/{spec}/candidates.parquet",
+    log:
+        "logs/robust/{spec}_search.log",
+    benchmark:
+        "logs/benchmarks/robust/{spec}_search.tsv"
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    params:
+        confirm_samples=ROBUST["confirm_samples"],
+        code=PKG_DIGEST,
+    script:
+        "../scripts/robust_search.py"
+
+
+rule robust_confirm:
+    input:
+        unpack(robust_spec_files),
+        search="results/robust/{spec}/search.json",
+        verdict="results/validation/integrators_verdict.json",
+    output:
+        "results/robust/{spec}/confirm_{i}_of_{n}.parquet",
+    log:
+        "logs/robust/{spec}_confirm_{i}_of_{n}.log",
+    benchmark:
+        "logs/benchmarks/robust/{spec}_confirm_{i}_of_{n}.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=20,
+    params:
+        confirm_samples=ROBUST["confirm_samples"],
+        integrator=config["integrator"],
+        code=PKG_DIGEST,
+    script:
+        "../scripts/robust_confirm.py"
+
+
+rule robust_design:
+    input:
+        unpack(robust_spec_files),
+        search="results/robust/{spec}/search.json",
+        candidates="results/robust/{spec}/candidates.parquet",
+        chunks=expand(
+            "results/robust/{{spec}}/confirm_{i}_of_{n}.parquet",
+            i=ROBUST_CHUNKS,
+            n=ROBUST["chunks"],
+        ),
+    output:
+        json="results/robust/{spec}/design.json",
+        md="results/robust/{spec}/design.md",
+        samples="results/robust/{spec}/samples.parquet",
+        region_pdf="results/figures/robust_{spec}_region.pdf",
+        region_png="results/figures/robust_{spec}_region.png",
+        pareto_pdf="results/figures/robust_{spec}_pareto.pdf",
+        pareto_png="results/figures/robust_{spec}_pareto.png",
+        hist_pdf="results/figures/robust_{spec}_histogram.pdf",
+        hist_png="results/figures/robust_{spec}_histogram.png",
+        rrd="results/rerun/robust/{spec}_worst.rrd",
+    log:
+        "logs/robust/{spec}_design.log",
+    benchmark:
+        "logs/benchmarks/robust/{spec}_design.tsv"
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    params:
+        confirm_samples=ROBUST["confirm_samples"],
+        integrator=config["integrator"],
+        connect=config["recording"].get("connect") or None,
+        code=code_digest("design_spec"),
+    script:
+        "../scripts/robust_design.py"
+
+
+ALL_OUTPUTS += expand("results/robust/{spec}/design.json", spec=ROBUST_SPECS)
