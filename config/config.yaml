@@ -94,7 +94,7 @@ maneuver:                                   # beyond the paper: rotor torque and
 robust_design:                              # the robust design tool on each design spec
   specs: [config/designs/paper_craft.yaml, config/designs/small_platform.yaml]
   chunks: 4                                 # scatter chunks of each full-equation confirmation
-  confirm_samples: null                     # each spec's own (default 1000)
+  confirm_samples: 0                        # 0: each spec's own (default 1000)
 
 design:                                     # the design tool on every validation case
   k1: {min: -0.95, max: 0.95, n: 39}        # closed-form search grid (step 0.05)

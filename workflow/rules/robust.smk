@@ -13,7 +13,7 @@ def _check_specs():
 
     for i, path in enumerate(ROBUST["specs"]):
         try:
-            with_confirm_samples(load_spec(path), ROBUST["confirm_samples"])
+            with_confirm_samples(load_spec(path), ROBUST["confirm_samples"] or None)
         except ParameterError as exc:
             _stop(f"config robust_design.specs[{i}]: design spec {path}: {exc}")
 

@@ -338,10 +338,11 @@ properties:
         maximum: 64
       confirm_samples:
         description: >-
-          tolerance samples of the confirmation when set, replacing each spec's own
-          (tolerances.confirm_samples, default 1000); the test preset uses fewer
-        type: [integer, "null"]
-        minimum: 1
+          tolerance samples of the confirmation, replacing each spec's own
+          (tolerances.confirm_samples, default 1000) when positive; 0 keeps the spec's own.
+          The test preset uses fewer
+        type: integer
+        minimum: 0
   design:
     description: >-
       The design tool run on every validation case: local minima of the closed-form

@@ -15,7 +15,7 @@ with script_log(snakemake):
     import pandas as pd
 
     p, w = snakemake.params, snakemake.wildcards
-    spec = with_confirm_samples(load_spec(snakemake.input.spec), p.confirm_samples)
+    spec = with_confirm_samples(load_spec(snakemake.input.spec), p.confirm_samples or None)
     result = json.loads(open(snakemake.input.search).read())
     cols = confirm_chunk(spec, result, int(w.i), int(w.n), p.integrator["rtol"],
                          p.integrator["atol"], threads=snakemake.threads)

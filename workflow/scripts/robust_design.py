@@ -23,7 +23,7 @@ with script_log(snakemake):
 
     logging.getLogger("fontTools").setLevel(logging.WARNING)  # its font subsetting chatter
     p, out = snakemake.params, snakemake.output
-    spec = with_confirm_samples(load_spec(snakemake.input.spec), p.confirm_samples)
+    spec = with_confirm_samples(load_spec(snakemake.input.spec), p.confirm_samples or None)
     result = json.loads(open(snakemake.input.search).read())
     table = pd.read_parquet(snakemake.input.candidates)
     samples = pd.concat([pd.read_parquet(f) for f in snakemake.input.chunks],
