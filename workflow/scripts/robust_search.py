@@ -12,6 +12,7 @@ from dualspin.io import write_json
 from dualspin.output.commands import robust_search
 
 with script_log(snakemake):
-    spec = with_confirm_samples(load_spec(snakemake.input.spec), snakemake.params.confirm_samples or None)
+    p = snakemake.params
+    spec = with_confirm_samples(load_spec(snakemake.input.spec), p.confirm_samples or None)
     result = robust_search(spec, snakemake.output.candidates)
     write_json(result, snakemake.output.search)
