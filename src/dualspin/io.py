@@ -49,6 +49,31 @@ def _part_prefix(path: Path) -> str:
 
 
 @contextlib.contextmanager
+def staged_directory(out_dir: str | Path, names) -> Iterator[Path]:
+    """Yield a hidden staging directory inside ``out_dir``; on success move the files
+    ``names`` written there into ``out_dir`` together, on any exception (KeyboardInterrupt
+    included) remove it, so a command's outputs appear all together or not at all.
+
+    For writers that check a file's suffix (figures, recordings, tables), which cannot write
+    to the ``.part`` paths of :func:`atomic_paths`.
+    """
+    import shutil
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=".staging-", dir=out))
+    try:
+        yield stage
+        missing = [n for n in names if not (stage / n).is_file()]
+        if missing:
+            raise DualspinError(f"{out}: the command did not write {', '.join(missing)}")
+        for n in names:
+            os.replace(stage / n, out / n)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+@contextlib.contextmanager
 def atomic_paths(*paths: str | Path) -> Iterator[tuple[Path, ...]]:
     """Yield temporary paths beside ``paths``; rename all of them onto ``paths`` only when
     the block succeeds, so the outputs of one command appear together or not at all.

@@ -50,7 +50,7 @@ from dualspin import kbm
 from dualspin.errors import DualspinError, ParameterError
 from dualspin.kbm import generated as G
 from dualspin.model import eom
-from dualspin.model.parameters import Case, load_case, parse_case_text
+from dualspin.model.parameters import Case, load_case
 from dualspin.model.shapes import tip_inertia
 from dualspin.schema import load_schema, validate
 from dualspin.verdict import Verdict
@@ -256,13 +256,11 @@ def with_confirm_samples(spec: DesignSpec, n: int | None,
 
 
 def load_spec(path: str | Path) -> DesignSpec:
-    """Read a design spec YAML (the case files' loader: YAML 1.2, no duplicate keys)."""
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise ParameterError(str(path), f"cannot read: {exc.strerror}") from None
-    return spec_from_dict(parse_case_text(data, str(path)), path)
+    """Read and validate a design spec YAML file (the package's bounded YAML 1.2 loader,
+    :func:`dualspin.io.read_yaml`; then :func:`spec_from_dict`)."""
+    from dualspin.io import read_yaml
+
+    return spec_from_dict(read_yaml(path), Path(path))
 
 
 # -- candidates and tolerance samples ------------------------------------------------------
