@@ -117,6 +117,55 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         yield tmp
 
 
+STAGING_PREFIX = ".dualspin-staging-"
+
+
+@contextlib.contextmanager
+def staged_dir(out_dir: str | Path, names) -> Iterator[Path]:
+    """Yield a staging directory for the outputs ``names`` of ``out_dir``; move them into
+    ``out_dir`` only when the block succeeds, so a command's outputs appear together or not
+    at all.
+
+    The staging directory is made inside ``out_dir`` (same file system: each move is a
+    rename). On success every one of ``names`` the block wrote is renamed into place, after
+    all of them are complete; on any exception (KeyboardInterrupt included) the staging
+    directory is removed with everything in it, and so is ``out_dir`` if it was made here
+    and is left empty.
+
+    Parameters
+    ----------
+    out_dir : str or pathlib.Path
+        The output directory.
+    names : sequence of str
+        File names (no directories) the block may write into the staging directory.
+    """
+    import shutil
+
+    out = Path(out_dir)
+    made = [p for p in (out, *out.parents) if not p.exists()]
+    out.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=out))
+    try:
+        try:
+            yield stage
+        except DualspinError as exc:  # a failed write names the output, not its stage
+            if type(exc) is not DualspinError:
+                raise
+            raise DualspinError(str(exc).replace(f"{stage}{os.sep}", f"{out}{os.sep}")
+                                ) from None
+        for name in names:
+            if (stage / name).exists():
+                os.replace(stage / name, out / name)
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        for p in made:  # innermost first
+            with contextlib.suppress(OSError):
+                p.rmdir()
+        raise
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
 def check_output_path(path: str | Path, key: str, suffixes: tuple[str, ...]) -> Path:
     """An output path that can be written: allowed suffix, a one-line name the file system
     allows (length), not a directory, and a parent directory that exists (or can be made)

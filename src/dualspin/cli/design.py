@@ -16,6 +16,7 @@ from pathlib import Path
 
 from dualspin.cli import search, shared
 from dualspin.errors import ParameterError
+from dualspin.io import staged_dir
 
 
 def add(sub) -> None:
@@ -136,7 +137,9 @@ def _local_minima(args: argparse.Namespace) -> None:
     spec = {"k1": k1, "k2": k2, "cut_n": args.cut_n, "candidates": args.candidates,
             "tau_end": args.tau_end, "dtau": args.dtau}
     t0 = time.perf_counter()
-    result = commands.run_design(case, tip, spec, args.variant, integ, paths, live=live)
+    with search.grid_refusal(), staged_dir(args.out_dir, files) as stage:
+        staged = commands.DesignPaths.in_dir(stage, "design", rrd=not args.no_rrd)
+        result = commands.run_design(case, tip, spec, args.variant, integ, staged, live=live)
     table = minima_table(result)
     checked = table[table.verdict != "not checked"]
     cols = ["objective", "search", "k1", "k2", "closed_form", "full_equations",

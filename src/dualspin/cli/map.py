@@ -10,6 +10,7 @@ from pathlib import Path
 
 from dualspin.cli import search, shared
 from dualspin.errors import ParameterError
+from dualspin.io import staged_dir
 
 
 def add(sub) -> None:
@@ -46,8 +47,9 @@ def run(args: argparse.Namespace) -> None:
         files += commands.NUMERICAL_MAP_FILES
     case, tip, (k1, k2), integ = search.tip_search(args, files)
     t0 = time.perf_counter()
-    info = commands.run_map(case, tip, k1, k2, args.cut_n, args.variant, args.out_dir,
-                            numerical, integ)
+    with search.grid_refusal(), staged_dir(args.out_dir, files) as stage:
+        info = commands.run_map(case, tip, k1, k2, args.cut_n, args.variant, stage,
+                                numerical, integ)
     print(json.dumps(info["fig4"], indent=2, default=str))
     shared.summary([Path(args.out_dir) / f for f in files], args.n**2,
                    time.perf_counter() - t0, " (map points)")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 from pathlib import Path
 
 from dualspin.cli import shared
@@ -65,3 +66,16 @@ def tip_search(args: argparse.Namespace, files) -> tuple:
     case = shared.load(args)
     tip = TipFamily.of(case, args.mass, args.density, args.model, key="--")
     return case, tip, axes, Integrator("DOP853", args.rtol, args.atol)
+
+
+@contextlib.contextmanager
+def grid_refusal():
+    """Map the library's refusal of a grid masked everywhere (key ``grid``) to the flags that
+    choose the grid and the tip family."""
+    try:
+        yield
+    except ParameterError as exc:
+        if exc.key != "grid":
+            raise
+        raise ParameterError("--k1/--k2", f"{exc.reason}; choose other ranges or another tip "
+                             "family (--mass, --density, --model)") from None

@@ -69,12 +69,32 @@ def guard_numerical(points: int, samples: int, key: str) -> None:
                              f"of {MAX_NUMERICAL_WORK}; lower the resolution or the window")
 
 
+def require_valid_points(df, column: str) -> None:
+    """Refuse a grid where the closed form is masked at every point (one line, naming the
+    grid and why), before anything is written or drawn.
+
+    Raises
+    ------
+    ParameterError
+        Keyed ``grid``: every value of ``column`` is missing (the point not realisable, or
+        the closed form singular or near-singular there), with the reasons found.
+    """
+    import numpy as np
+
+    values = df[column].to_numpy(dtype=float)
+    if len(values) and not np.isfinite(values).any():
+        reasons = ", ".join(sorted(set(df["flags"].astype(str)) - {""})) or "no value"
+        raise ParameterError("grid", f"the closed form is masked at all {len(values)} points "
+                             f"of the (k1, k2) grid ({reasons}): nothing to map or search")
+
+
 def run_design(case: Case, tip, spec: dict, variant: str, integrator: Integrator,
                paths: DesignPaths, live=None, threads: int | None = None) -> dict:
     """Search, confirm and write every output; the best design's recording spans the window."""
     from dualspin.output.figures.design import fig_design
 
     result, grid = design_mod.design(case, tip, spec, variant, vars(integrator), threads)
+    require_valid_points(grid, "rms_wx")
     write_table(grid, paths.grid, key="grid")
     fig_design(grid, result, paths.pdf, paths.png)
     best = design_mod.best_case(case, tip, result)
@@ -110,6 +130,7 @@ def run_map(case: Case, tip, k1: dict, k2: dict, cut_n: int, variant: str, out_d
     spec = {"k1": k1, "k2": k2, "shape_models": [tip.model], "variants": [variant], **shape,
             "cut_k2": {"min": k2["min"], "max": k2["max"], "n": cut_n}}
     map_df = sweep.map_chunk(case, spec, 1, 1)
+    require_valid_points(map_df, "rms_wx")
     write_table(map_df, out / "kbm_map.parquet", key="out_dir")
     cut_df = sweep.cut(case, {**spec, "variants": list(kbm.VARIANTS)})
     minima = sweep.minima_table(case, cut_df, spec)
