@@ -49,31 +49,6 @@ def _part_prefix(path: Path) -> str:
 
 
 @contextlib.contextmanager
-def staged_directory(out_dir: str | Path, names) -> Iterator[Path]:
-    """Yield a hidden staging directory inside ``out_dir``; on success move the files
-    ``names`` written there into ``out_dir`` together, on any exception (KeyboardInterrupt
-    included) remove it, so a command's outputs appear all together or not at all.
-
-    For writers that check a file's suffix (figures, recordings, tables), which cannot write
-    to the ``.part`` paths of :func:`atomic_paths`.
-    """
-    import shutil
-
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=".staging-", dir=out))
-    try:
-        yield stage
-        missing = [n for n in names if not (stage / n).is_file()]
-        if missing:
-            raise DualspinError(f"{out}: the command did not write {', '.join(missing)}")
-        for n in names:
-            os.replace(stage / n, out / n)
-    finally:
-        shutil.rmtree(stage, ignore_errors=True)
-
-
-@contextlib.contextmanager
 def atomic_paths(*paths: str | Path) -> Iterator[tuple[Path, ...]]:
     """Yield temporary paths beside ``paths``; rename all of them onto ``paths`` only when
     the block succeeds, so the outputs of one command appear together or not at all.
@@ -121,7 +96,7 @@ STAGING_PREFIX = ".dualspin-staging-"
 
 
 @contextlib.contextmanager
-def staged_dir(out_dir: str | Path, names) -> Iterator[Path]:
+def staged_dir(out_dir: str | Path, names, optional=()) -> Iterator[Path]:
     """Yield a staging directory for the outputs ``names`` of ``out_dir``; move them into
     ``out_dir`` only when the block succeeds, so a command's outputs appear together or not
     at all.
@@ -137,7 +112,12 @@ def staged_dir(out_dir: str | Path, names) -> Iterator[Path]:
     out_dir : str or pathlib.Path
         The output directory.
     names : sequence of str
-        File names (no directories) the block may write into the staging directory.
+        File names (no directories) the block writes into the staging directory; for
+        writers that check a file's suffix (figures, recordings, tables), which cannot write
+        to the ``.part`` paths of :func:`atomic_paths`.
+    optional : sequence of str, optional
+        Those of ``names`` the block may leave unwritten; any other one missing is an error
+        and nothing is moved.
     """
     import shutil
 
@@ -153,8 +133,12 @@ def staged_dir(out_dir: str | Path, names) -> Iterator[Path]:
                 raise
             raise DualspinError(str(exc).replace(f"{stage}{os.sep}", f"{out}{os.sep}")
                                 ) from None
+        missing = [n for n in names if n not in optional and not (stage / n).is_file()]
+        if missing:
+            raise DualspinError(f"{out}: the command did not write {', '.join(missing)}; "
+                                "nothing written")
         for name in names:
-            if (stage / name).exists():
+            if (stage / name).is_file():
                 os.replace(stage / name, out / name)
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)

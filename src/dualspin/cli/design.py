@@ -85,7 +85,7 @@ def _robust(args: argparse.Namespace, spec) -> None:
     """The robust design of a spec: progress on a terminal, the answer on stdout."""
     from tqdm import tqdm
 
-    from dualspin.io import check_output_path, staged_directory
+    from dualspin.io import check_output_path
     from dualspin.model.integrate import Integrator
     from dualspin.output import commands
 
@@ -97,7 +97,7 @@ def _robust(args: argparse.Namespace, spec) -> None:
     for name in names:
         check_output_path(Path(args.out_dir) / name, "--out-dir", (Path(name).suffix,))
     t0 = time.perf_counter()
-    with staged_directory(args.out_dir, names) as stage, tqdm(
+    with staged_dir(args.out_dir, names) as stage, tqdm(
             total=spec.n_candidates, unit="candidates", file=sys.stderr, disable=None,
             desc="searching") as bar:
         result = commands.run_robust(spec, stage, Integrator("DOP853", args.rtol, args.atol),
@@ -137,7 +137,8 @@ def _local_minima(args: argparse.Namespace) -> None:
     spec = {"k1": k1, "k2": k2, "cut_n": args.cut_n, "candidates": args.candidates,
             "tau_end": args.tau_end, "dtau": args.dtau}
     t0 = time.perf_counter()
-    with search.grid_refusal(), staged_dir(args.out_dir, files) as stage:
+    optional = [paths.rrd.name] if paths.rrd else []  # no recording without a best design
+    with search.grid_refusal(), staged_dir(args.out_dir, files, optional) as stage:
         staged = commands.DesignPaths.in_dir(stage, "design", rrd=not args.no_rrd)
         result = commands.run_design(case, tip, spec, args.variant, integ, staged, live=live)
     table = minima_table(result)
