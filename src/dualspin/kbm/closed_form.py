@@ -103,7 +103,7 @@ def _shape(p: dict, q: dict) -> tuple[int, ...]:
         raise ParameterError("shape", f"parameters do not broadcast together: {shapes}") from None
 
 
-def _inputs(bar, init, variant, max_first_order):
+def check_inputs(bar, init, variant, max_first_order):
     """Checked parameter and initial arrays and their broadcast shape."""
     if variant not in VARIANTS:
         raise ParameterError("variant", f"must be one of {VARIANTS}, got {variant!r}")
@@ -483,7 +483,7 @@ def solve(bar, init, variant: str = "derived",
     >>> sol.reason.tolist()
     ['', 'gamma=1 resonance', '']
     """
-    p, s, shape = _inputs(bar, init, variant, max_first_order)
+    p, s, shape = check_inputs(bar, init, variant, max_first_order)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         return _solve(p, s, variant, shape, max_first_order)
 

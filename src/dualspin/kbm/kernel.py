@@ -23,7 +23,7 @@ from dualspin.kbm.closed_form import (
     MAX_FIRST_ORDER,
     PARAMETER_KEYS,
     VARIANTS,
-    _inputs,
+    check_inputs,
     solve,
 )
 
@@ -103,10 +103,12 @@ def _squares(k):
 
 
 @_inline
-def _point(variant, Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order):
-    """One point of variant ``VARIANTS[variant]``: rms_wx, rms_wy, rms_wz, rms_alpha and the
-    flags of :data:`dualspin.kbm.REASONS` (the scalar form of ``closed_form._flags`` and the
-    mask of :func:`dualspin.kbm.first_order_ratio`); the RMS values are NaN where flagged."""
+def coefficients(variant, Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order):
+    """One point of variant ``VARIANTS[variant]``, scalars in (barred, Eq 14): the 21
+    coefficients of :data:`dualspin.kbm.generated.COEFFICIENTS` (Eqs 38-41), the zeroth-order
+    amplitudes and rates ``a, b, e, f_x, f_y, nu_x, nu_a`` (Eqs 22-37) and the flags of
+    :data:`dualspin.kbm.REASONS` (the scalar form of ``closed_form._flags`` and of the mask of
+    :func:`dualspin.kbm.first_order_ratio`; 0 where the solution is fine)."""
     acx, asx, ecx, esx = initial(wx, wy, wz, al, alp, g, Iy)
     a = math.sqrt(acx * acx + asx * asx)
     e = math.sqrt(ecx * ecx + esx * esx)
@@ -119,6 +121,7 @@ def _point(variant, Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order)
              | np.uint8(3.0 * g - 1.0 == 0.0 or 3.0 * g + 1.0 == 0.0) << 2
              | np.uint8(C == 0.0) << 3)
     if variant == 0:
+        nu_x, nu_a = 1.0 + eps * xi1, g + eps * psi1
         k = printed(cx, sx, ca, sa, a, b, e, g, Ix, Iy, Iz, C)
     else:
         if variant == 1:
@@ -142,8 +145,18 @@ def _point(variant, Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order)
     ratio = 0.0 if num == 0.0 else num / zeroth
     if not flags:
         flags = np.uint8(total != total or not ratio <= max_first_order) << 7
+    return k, (a, b, e, f_x, f_y, nu_x, nu_a), flags
+
+
+@_inline
+def _point(variant, Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order):
+    """One point of variant ``VARIANTS[variant]``: rms_wx, rms_wy, rms_wz, rms_alpha and the
+    flags of :func:`coefficients`; the RMS values are NaN where flagged."""
+    k, _, flags = coefficients(variant, Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp,
+                               max_first_order)
     if flags:
         return math.nan, math.nan, math.nan, math.nan, flags
+    s_x, s_y, s_z, s_a = _squares(k)
     return (math.sqrt(s_x / 6.0), math.sqrt(s_y / 6.0), math.sqrt(s_z / 4.0),
             math.sqrt(s_a / 3.0), flags)
 
@@ -232,7 +245,7 @@ def map_rms(bar, init, variant: str = "derived", max_first_order: float | None =
 
 def _run(loop, bar, init, variant, max_first_order):
     """Checked inputs through a compiled loop of :func:`_loop_for`: (rms dict, flags)."""
-    p, s, shape = _inputs(bar, init, variant, max_first_order)
+    p, s, shape = check_inputs(bar, init, variant, max_first_order)
     n = math.prod(shape)
     # an input of size 1 is the same at every point: passed as a scalar, not broadcast
     inputs = [v.item() if v.size == 1 else np.ascontiguousarray(np.broadcast_to(v, shape)).ravel()
