@@ -15,6 +15,7 @@ MODULES = (
     "dualspin.kbm.closed_form",
     pytest.param("dualspin.kbm.kernel", marks=pytest.mark.slow),  # compiles the numba loop
     "dualspin.kbm.validity",
+    "dualspin.kbm.screen",
     "dualspin.analysis.slowflow",
     "dualspin.analysis.peer",
     "dualspin.output.recording.writer",
