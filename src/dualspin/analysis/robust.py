@@ -12,8 +12,10 @@ flow (:mod:`dualspin.analysis.slowflow`), all vectorised:
     peak cone-angle error of a boresight b, angle(b, H) - angle(b, z), over ALL time: the
     closed form is a function of its two phases (xi, psi) only, so its peak over all time is
     its maximum over the phase torus (reached when the phase rates are incommensurate,
-    bounded by it otherwise); evaluated on a PHASES x PHASES torus grid, plus its resolution
-    (Richardson estimate from the half grid), so the value is conservative.
+    bounded by it otherwise). Screened by the amplitude bound of
+    :func:`dualspin.kbm.screen.screen`; where that does not meet the limit, the torus peak
+    plus its resolution (:func:`dualspin.analysis.envelope.torus_peak`). Either value is an
+    upper bound of the peak.
 ``rms_wx``
     the paper's measure, RMS of the Omega_x coefficients of Eq 38.
 ``resonance_margin``
@@ -47,8 +49,9 @@ from pathlib import Path
 import numpy as np
 
 from dualspin import kbm
+from dualspin.analysis import envelope
 from dualspin.errors import DualspinError, ParameterError
-from dualspin.kbm import generated as G
+from dualspin.kbm.screen import screen
 from dualspin.model import eom
 from dualspin.model.parameters import Case, load_case
 from dualspin.model.shapes import tip_inertia
@@ -72,7 +75,6 @@ REQUIREMENTS = {
     "tip_mass": ("max", "max_kg", "kg"),
 }
 REALISABLE = "realisable"  # the implicit requirement: tip, hub and closed form valid
-PHASES = 16  # torus grid of the closed-form pointing peak, per phase
 DEFAULT_CONFIDENCE_STATEMENT = 0.95
 MIN_CONFIRM = 1000
 MAX_CANDIDATES = 200_000
@@ -145,7 +147,9 @@ def _axis(name: str, v: dict) -> np.ndarray:
             raise ParameterError(f"{key}.step", f"gives {k + 1} values; at most 401")
         return lo + v["step"] * np.arange(k + 1)
     ax = np.linspace(lo, hi, v.get("n", 9))
-    return np.where(np.abs(ax) < 1e-12 * max(abs(lo), abs(hi)), 0.0, ax)
+    scale_ = max(abs(lo), abs(hi))
+    ax = np.round(ax / scale_, 12) * scale_  # 0.3, not 0.29999999999999993
+    return np.where(np.abs(ax) < 1e-12 * scale_, 0.0, ax)
 
 
 def _check_axis_range(name: str, ax: np.ndarray) -> None:
@@ -406,48 +410,6 @@ def pointing_error_deg(P: dict, y, boresight) -> np.ndarray:
     return np.degrees(np.abs(ang - math.acos(max(-1.0, min(1.0, b[2])))))
 
 
-def torus_peak(sol: kbm.KBMSolution, P: dict, wzp, boresight, phases: int = PHASES,
-               block: int = 4096) -> tuple[np.ndarray, np.ndarray]:
-    """Peak pointing error [deg] of the closed form over all time, and its resolution.
-
-    The closed form (Eqs 27-30) depends on time only through the phases (xi, psi), so over
-    all time it visits (densely, for incommensurate rates) the whole torus; its peak is the
-    maximum over a ``phases`` x ``phases`` grid plus the Richardson estimate of what the grid
-    misses, (peak_n - peak_n/2) / 3 (second-order convergence of a grid maximum). Shapes: as
-    the solution's; NaN where it is masked.
-    """
-    c, k = sol.constants, sol.coefficients
-    ang = 2.0 * np.pi * np.arange(phases) / phases
-    cx, sx = np.cos(ang)[:, None], np.sin(ang)[:, None]
-    ca, sa = np.cos(ang)[None, :], np.sin(ang)[None, :]
-    shape = sol.shape
-    flat = {n: np.reshape(np.broadcast_to(v, shape), -1) for n, v in (*c.items(), *k.items())}
-    Pf = {n: np.reshape(np.broadcast_to(v, shape), -1) for n, v in P.items()}
-    wf = np.reshape(np.broadcast_to(wzp, shape), -1)
-    peak = np.empty(wf.size)
-    half = np.empty(wf.size)
-    eps = flat["epsilon"]
-    for s in range(0, wf.size, block):
-        sl = slice(s, s + block)
-        ex = (sl, None, None)
-        wx, wy, wz, al, alp = G.solution(
-            cx, sx, ca, sa, *(flat[n][ex] for n in ("a", "b", "e", "f_x", "f_y", "epsilon",
-                                                     "nu_precession", "nu_torsion")),
-            *(flat[n][ex] for n in kbm.COEFFICIENT_NAMES))
-        scale = (wf[sl] * eps[sl])[:, None, None]
-        wzd = wz * scale
-        y = (wx * scale, wy * scale, wzd,
-             (Pf["A"][sl] * wf[sl] / Pf["I_r"][sl])[:, None, None] - wzd, al,
-             alp * wf[sl][:, None, None])
-        err = pointing_error_deg({n: v[sl] for n, v in Pf.items()}, y, boresight)
-        peak[sl] = np.max(err, axis=(1, 2))
-        half[sl] = np.max(err[:, ::2, ::2], axis=(1, 2))
-    res = np.maximum(peak - half, 0.0) / 3.0
-    mask = np.reshape(np.asarray(sol.mask), -1)
-    peak[mask], res[mask] = np.nan, np.nan
-    return peak.reshape(shape), res.reshape(shape)
-
-
 def decay_time(P: dict) -> np.ndarray:
     """Time constant [s] of the nutation angle under the beam damping, 2 / (c_y q) of the
     averaged flow (:func:`dualspin.analysis.slowflow.nutation_mode`, q = <alpha'^2>/E_n) at
@@ -467,27 +429,56 @@ def decay_time(P: dict) -> np.ndarray:
                         np.where(np.isnan(rate), np.nan, np.inf))
 
 
-def evaluate(spec: DesignSpec, P: dict, measures=None, phases: int = PHASES) -> dict:
+def pointing_peak(bar: dict, ini: dict, variant: str, boresight) -> tuple[np.ndarray, np.ndarray]:
+    """The closed form's peak pointing error over all time [deg] and its resolution [deg]:
+    the maximum over the phase torus (:func:`dualspin.analysis.envelope.torus_peak`), at
+    points given by barred parameters and initial state (Eq 14) of one shape."""
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        sol = kbm.solve(bar, ini, variant)
+    peak = envelope.torus_peak(sol, boresight)
+    return np.degrees(peak.delta), np.degrees(peak.delta_resolution)
+
+
+def evaluate(spec: DesignSpec, P: dict, measures=None) -> dict:
     """Every measured requirement at every point of P (closed form and averaged flow).
 
+    The closed form is screened in one fused pass (:func:`dualspin.kbm.screen.screen`): its
+    mask, the paper's measure and a bound on the pointing error over all time from the
+    amplitudes (about 2 % above the peak). Where that bound meets the pointing limit, or no
+    limit is set (pointing only an objective), it is the value; where it does not, the value
+    is the torus peak plus its resolution (:func:`pointing_peak`). So every value is an upper
+    bound of the peak, and pass or fail is decided as by the peak.
+
     Returns arrays of P's shape: ``valid`` (realisable and the closed form unmasked), each
-    measure (NaN where not valid), ``pointing_resolution`` and ``gamma``.
+    measure (NaN where not valid), ``pointing_resolution`` (bound minus peak where the bound
+    is the value) and ``gamma``.
     """
     measures = spec.measured if measures is None else measures
     ok = realisable(P, spec.hub)
     safe = {k: np.where(ok, v, 1.0) if k in ("Ix", "Iy", "Iz") else v for k, v in P.items()}
-    bar, ini, wzp = barred_points(safe, spec.base.epsilon)
+    bar, ini, _ = barred_points(safe, spec.base.epsilon)
+    shape = np.broadcast_shapes(*(np.shape(v) for v in (*bar.values(), *ini.values())))
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        sol = kbm.solve(bar, ini, spec.variant)
-    valid = ok & ~np.asarray(sol.mask)
+        screened, flags = screen(bar, ini, spec.variant)
+    valid = ok & (flags == 0)
     out = {"valid": valid, "gamma": np.where(ok, bar["gamma"], np.nan)}
     nan = np.where(valid, 1.0, np.nan)
     if "pointing" in measures:
-        peak, res = torus_peak(sol, safe, wzp, spec.pointing["boresight"], phases)
-        out["pointing"] = (peak + res) * nan
+        bound = np.degrees(screened["theta_bound"])
+        limit = spec.requirements.get("pointing")
+        refine = valid & (bound > limit) if limit is not None else np.zeros(shape, bool)
+        value, res = bound.copy(), np.full(shape, np.nan)
+        idx = np.nonzero(refine)
+        if idx[0].size:
+            sub_bar = {k: np.broadcast_to(v, shape)[idx] for k, v in bar.items()}
+            sub_ini = {k: np.broadcast_to(v, shape)[idx] for k, v in ini.items()}
+            peak, peak_res = pointing_peak(sub_bar, sub_ini, spec.variant,
+                                           spec.pointing["boresight"])
+            value[idx], res[idx] = peak + peak_res, peak_res
+        out["pointing"] = value * nan
         out["pointing_resolution"] = res * nan
     if "rms_wx" in measures:
-        out["rms_wx"] = sol.rms()["rms_wx"] * nan
+        out["rms_wx"] = screened["rms_wx"] * nan
     if "resonance_margin" in measures:
         g = bar["gamma"]
         out["resonance_margin"] = np.minimum(np.abs(g - 1.0), np.abs(3.0 * g - 1.0)) * nan
@@ -745,7 +736,8 @@ def _summarise(spec: DesignSpec, table: dict, fails: dict) -> dict:
                 spec.samples, spec.confidence, spec.statement_confidence), strict=True)),
             "rule": "feasible when the order statistic bounding the p-quantile with "
                     "confidence c meets every limit (distribution-free)"},
-        "resolution": {"phases": PHASES, "pointing_resolution_deg_max": float(
+        "resolution": {"pointing": "amplitude bound where it meets the limit, else torus "
+                       "peak plus its resolution", "pointing_resolution_deg_max": float(
             np.nanmax(table["pointing_resolution"], initial=0.0))
             if "pointing" in spec.measured else None},
         "failures": {r: int(f.sum()) for r, f in fails.items()},
