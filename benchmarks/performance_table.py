@@ -112,6 +112,27 @@ def _slow_flow_row(b: dict) -> str:
             f"nutation energies within {_e(s['averaged_relative_error'], 2)} (relative) | {goal} |")
 
 
+def _robust_rows(b: dict) -> list[str]:
+    """The robust design tool's three figures (absent from files written before it)."""
+    r = b.get("robust")
+    if not r:
+        return []
+    s, c, m, g = r["screening"], r["confirmation"], r["command"], r["goals"]
+    rows = [
+        f"| robust screening through the closed form ({s['what']}), one core | "
+        f"**{_m(s['fused_per_s'])}**/s, {_x(s['speedup_vs_numpy'])} plain numpy "
+        f"({_m(s['numpy_per_s'])}/s); whole search with the averaged flow "
+        f"{s['search_per_s']:,.0f}/s | ≥ 10 million/s: {_met(g['screening_per_s']['met'])} |",
+        f"| full-equation confirmation of {c['samples']} tolerance samples of one design, "
+        f"2 threads | **{_s(c['wall_s'])}** | ≤ 60 s: {_met(g['confirmation_s']['met'])} |",
+    ]
+    if m is not None:
+        rows.append(f"| `dualspin design` on a {m['variables']}-variable spec with "
+                    f"{m['samples']} tolerance samples | **{_s(m['wall_s'])}** | ≤ 2 min: "
+                    f"{_met(g['command_s']['met'])} |")
+    return rows
+
+
 def render(b: dict) -> str:
     """The block: the machine, the table of measured rows, the load averages."""
     m, k = b["machine"], b["kbm"]
@@ -127,6 +148,7 @@ def render(b: dict) -> str:
         f"≤ {goal['target'] / 60:.0f} min: {_met(goal['met'])} |",
         _peer_row(b),
         _slow_flow_row(b),
+        *_robust_rows(b),
     ]
     return "\n".join([
         BEGIN,

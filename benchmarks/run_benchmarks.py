@@ -56,6 +56,7 @@ from pathlib import Path
 import numba
 import numpy as np
 import pandas as pd
+import robust_design  # benchmarks/robust_design.py, beside this script
 import scipy
 import yaml
 from scipy.integrate import solve_ivp
@@ -580,7 +581,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="results/bench/bench.json")
     ap.add_argument("--quick", action="store_true", help="smoke run (~30 s): small sizes")
     ap.add_argument("--kbm-variant", default=None, help="KBM variant (default: figures.variant)")
-    ap.add_argument("--only", choices=("kbm", "snakemake"), default=None,
+    ap.add_argument("--only", choices=("kbm", "snakemake", "robust"), default=None,
                     help="re-measure one section and update it in an existing --out file")
     args = ap.parse_args(argv)
     cfg = config()
@@ -591,7 +592,9 @@ def main(argv=None) -> int:
                 args.kbm_variant)
     if args.only:
         bench = json.loads(out.read_text(encoding="utf-8"))
-        bench[args.only] = kbm_section(*kbm_args) if args.only == "kbm" else snakemake_section()
+        bench[args.only] = (kbm_section(*kbm_args) if args.only == "kbm" else
+                            robust_design.section(args.quick) if args.only == "robust" else
+                            snakemake_section())
         bench[args.only]["machine"] = {**machine(), "load_average_end": list(os.getloadavg())}
     else:
         bench = {"machine": machine(), "quick": args.quick}
@@ -602,6 +605,7 @@ def main(argv=None) -> int:
         bench["kbm"] = kbm_section(*kbm_args)
         bench["peer"] = peer_section(cfg, args.quick)
         bench["slow_flow"] = slow_flow_section(cfg, args.quick)
+        bench["robust"] = robust_design.section(args.quick)
         bench["snakemake"] = snakemake_section()
     kbm_rate = bench["kbm"]["points_per_s"]
     bench["goals"] = {
