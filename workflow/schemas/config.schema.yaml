@@ -410,6 +410,18 @@ properties:
         type: number
         exclusiveMinimum: 0
         maximum: 5
+      coast:
+        description: >-
+          the coast window the final nutation of a spin-up or a passage is measured over,
+          sized from the two modes' frequencies at the final steady spin
+        type: object
+        additionalProperties: false
+        default: {beats: 2, samples_per_period: 32}
+        properties:
+          beats: {type: integer, minimum: 1, default: 2,
+                  description: "whole periods of the slowest frequency of the nutation angle"}
+          samples_per_period: {type: integer, minimum: 8, default: 32,
+                               description: "samples per period of its fastest frequency"}
       spin_up:
         description: spin-ups of `case` adding delta_h to the rotor at each torque, no damping
         type: object
@@ -424,7 +436,7 @@ properties:
             minItems: 2
             items: {type: number, exclusiveMinimum: 0}
           samples: {type: integer, minimum: 11,
-                    description: "output samples per run (paths and the coast average)"}
+                    description: "output samples of each run's torque phase (the coast has its own)"}
       energy_sink:
         description: >-
           free damped crafts; the decaying and the growing craft are named by `names`
@@ -468,4 +480,5 @@ properties:
             type: array
             minItems: 1
             items: {type: number, exclusiveMinimum: 0}
-          samples: {type: integer, minimum: 11, description: "output samples per run"}
+          samples: {type: integer, minimum: 11,
+                    description: "output samples of each run's torque phase (the coast has its own)"}

@@ -16,10 +16,11 @@ from dualspin.output.report_maneuver import render
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 cfg, out, rule = snakemake.params.maneuver, snakemake.output, snakemake.rule
 theta = math.radians(cfg["theta_deg"])
+coast = {"beats": 2, "samples_per_period": 32, **cfg.get("coast", {})}
 if rule == "maneuver_spin_up":
     s = cfg["spin_up"]
     case = load_case(snakemake.input.case)
-    paths, rows = mv.spin_up(case, s["torques"], s["delta_h"], theta, s["samples"])
+    paths, rows = mv.spin_up(case, s["torques"], s["delta_h"], theta, s["samples"], **coast)
     h = paths["h_a"]
     curves = mv.steady_spin_curves(case, [h.min() - s["delta_h"], *sorted(h), h.max()])
     write_table(paths, out.paths)
@@ -35,7 +36,7 @@ elif rule == "maneuver_energy_sink":
 elif rule == "maneuver_resonance":
     s = cfg["resonance"]
     series, rows = mv.resonance_passage(load_case(snakemake.input.case), tuple(s["gammas"]),
-                                        s["torques"], theta, samples=s["samples"])
+                                        s["torques"], theta, samples=s["samples"], **coast)
     write_table(series, out.series)
     write_json(rows, out.rows)
 elif rule == "maneuver_claims":

@@ -9,17 +9,29 @@ gyrostat, J = diag(A, A, C): an axial rotor torque leaves H_z (platform axes) un
 its nutation angle is constant and its nutation energy is, in closed form,
 
     E_n,rigid(h_a) = (H - H_z) [(H + H_z) / (2 A) - (H + H_z - 2 h_a) / (2 C)].
+
+Its initial state is the flexible craft's: the same |H|, the same h_a and the same rms
+nutation angle theta (H_perp = theta |H|); each spin-up row states it and the flexible
+start's own angle beside it.
+
+The final nutation after a spin-up or a passage is measured over a coast window sized from
+the frequencies of the two modes at the final steady spin (:func:`coast_window`): whole
+periods of the slowest frequency of |H_perp|^2 and :data:`SAMPLES_PER_PERIOD` samples per
+period of its fastest, averaged with a periodic Hann weight (:func:`theta_rms_window`), so a
+component that spans no whole number of periods leaks only as (w T)^-3. Halving the step or
+doubling the window moves the reported angle by less than :data:`THETA_RTOL`.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 import pandas as pd
 
 from dualspin.analysis import slowflow as sf
+from dualspin.errors import ParameterError, is_integer
 from dualspin.model import eom
 from dualspin.model.batch import integrate_batch, params_from_cases, until_from_cases, y0_from_cases
 from dualspin.model.parameters import Case
@@ -36,6 +48,102 @@ STATEMENTS = {  # the claims the maneuver studies check, by key
     "resonance_passage": "the share of the modal action left nutation-like by a spin-up "
     "through gamma = 1 follows the Landau-Zener estimate",
 }
+
+
+COAST_BEATS = 2  # whole periods of the slowest frequency of |H_perp|^2 in a coast window
+SAMPLES_PER_PERIOD = 32  # coast samples per period of its fastest frequency
+THETA_RTOL = 1e-5  # stated tolerance (relative) of a coast-window angle: halved step or
+# doubled window move it by less (paper case: 3e-6 at most)
+
+
+@dataclass(frozen=True)
+class CoastWindow:
+    """The coast a final nutation angle is measured over (:func:`coast_window`).
+
+    Attributes
+    ----------
+    duration : float
+        Window length [s]: ``beats`` whole periods of ``slow``.
+    dt : float
+        Sample step [s]: at most a ``samples_per_period``-th of the period of ``fast``.
+    samples : int
+        Samples in the window (its end excluded; each is weighted by the periodic Hann).
+    slow, fast : float
+        Slowest and fastest frequency of |H_perp|^2 [rad/s]: of 2 w1, 2 w2, w1 + w2, w2 - w1.
+    modes : tuple of float
+        The two modal frequencies w1 < w2 at the final steady spin [rad/s].
+    beats, samples_per_period : int
+        The choices the window was sized with.
+    """
+
+    duration: float
+    dt: float
+    samples: int
+    slow: float
+    fast: float
+    modes: tuple[float, float]
+    beats: int
+    samples_per_period: int
+
+    def times(self, start: float) -> np.ndarray:
+        """The window's sample times from ``start`` [s], with its end (``samples + 1``)."""
+        return start + self.dt * np.arange(self.samples + 1)
+
+
+def coast_window(p: eom.Params, spin: sf.SteadySpin, beats: int = COAST_BEATS,
+                 samples_per_period: int = SAMPLES_PER_PERIOD) -> CoastWindow:
+    """The coast window of a final nutation measurement at the steady spin ``spin``.
+
+    Parameters
+    ----------
+    p : dualspin.model.eom.Params
+        The craft.
+    spin : dualspin.analysis.slowflow.SteadySpin
+        |H| and the rotor momentum h_a at the end of the maneuver [N m s].
+    beats : int, optional
+        Whole periods of the slowest frequency of |H_perp|^2 the window spans (>= 1).
+    samples_per_period : int, optional
+        Samples per period of the fastest (>= 8).
+
+    Returns
+    -------
+    CoastWindow
+
+    Raises
+    ------
+    ParameterError
+        Keyed ``beats`` or ``samples_per_period`` for a value out of range; keyed ``spin``
+        when the two modes have one frequency (a zero beat: no window spans it).
+    """
+    for key, v, lo in (("beats", beats, 1), ("samples_per_period", samples_per_period, 8)):
+        if not is_integer(v) or v < lo:
+            raise ParameterError(key, f"must be an integer >= {lo}, got {v!r}")
+    w1, w2 = sorted(m["frequency"] for m in modal_actions(np.ones(4), p, spin))
+    combos = (2 * w1, 2 * w2, w1 + w2, w2 - w1)
+    slow, fast = min(combos), max(combos)
+    if not slow > 1e-9 * fast:
+        raise ParameterError("spin", f"the two modes have one frequency ({w1:.6g} rad/s) at "
+                             f"h_a = {spin.h_a:.6g} N m s: a zero beat, no window spans it")
+    duration = beats * 2 * math.pi / slow
+    n = math.ceil(samples_per_period * fast * duration / (2 * math.pi))
+    return CoastWindow(duration, duration / n, n, slow, fast, (w1, w2), int(beats),
+                       int(samples_per_period))
+
+
+def theta_rms_window(y, p: eom.Params, window: CoastWindow) -> float:
+    """rms nutation angle [rad] over the last ``window.samples + 1`` states of ``y`` (the
+    window's samples, :meth:`CoastWindow.times`): sqrt of the periodic-Hann-weighted mean
+    of H_x^2 + H_y^2, over |H|."""
+    Hv = eom.angular_momentum(np.asarray(y)[:, -(window.samples + 1):-1], p)
+    w = 1.0 - np.cos(2 * np.pi * np.arange(window.samples) / window.samples)
+    mean = float(np.sum(w * (Hv[0] ** 2 + Hv[1] ** 2)) / np.sum(w))
+    return math.sqrt(mean) / float(np.linalg.norm(Hv[:, 0]))
+
+
+def _with_coast(runs: list[Case], samples: int, window: CoastWindow) -> np.ndarray:
+    """Per-run time rows: ``samples`` over the torque phase, then the coast window."""
+    return np.stack([np.concatenate([np.linspace(0.0, r.torque_until, samples),
+                                     window.times(r.torque_until)[1:]]) for r in runs])
 
 
 def _steady(case: Case) -> tuple[eom.Params, sf.SteadySpin]:
@@ -66,20 +174,31 @@ def _run(cases: list[Case], t: np.ndarray) -> np.ndarray:
 
 # -- (a), (b): spin-up --------------------------------------------------------------------
 def spin_up(case: Case, torques, delta_h: float, theta: float, samples: int = 401,
-            coast: float = 10.0) -> tuple[pd.DataFrame, list[dict]]:
+            beats: int = COAST_BEATS, samples_per_period: int = SAMPLES_PER_PERIOD
+            ) -> tuple[pd.DataFrame, list[dict]]:
     """Spin-ups adding ``delta_h`` [N m s] to the rotor at each torque, from the nutation
-    mode at rms angle ``theta`` [rad], then ``coast`` [s] torque-free.
+    mode at rms angle ``theta`` [rad], then a torque-free coast (:func:`coast_window` at the
+    final steady spin, ``beats`` and ``samples_per_period``).
 
     Returns the paths (torque, t, h_a, energy, nutation_energy for the full equations,
-    ``_slow`` for the averaged flow, ``_rigid`` for the locked tip) and per torque the final
-    nutation energies and rms angles (full over the coast, averaged, rigid).
+    ``_slow`` for the averaged flow, ``_rigid`` for the locked tip; ``samples`` over the
+    torque phase, then the coast window's) and per torque the final nutation energies and
+    rms angles (full over the coast window, averaged, rigid), the window and the rigid
+    counterpart's initial state.
     """
     start = sf.mode_state(case, theta)
     runs = [replace(start, rotor_torque=float(T), torque_until=delta_h / float(T))
             for T in torques]
-    t = np.stack([np.linspace(0.0, r.torque_until + coast, samples) for r in runs])
-    y = _run(runs, t)
     p, spin = _steady(start)
+    window = coast_window(p, sf.SteadySpin(spin.H, spin.h_a + delta_h), beats,
+                          samples_per_period)
+    t = _with_coast(runs, samples, window)
+    y = _run(runs, t)
+    free = coast_window(p, spin, beats, samples_per_period)  # the start, torque-free
+    y_free = _run([replace(start, rotor_torque=0.0, torque_until=0.0)], free.times(0.0)[None])
+    rigid_start = {"H": spin.H, "h_a": spin.h_a, "theta": theta,
+                   "theta_flexible": theta_rms_window(y_free[0], p, free),
+                   "basis": "the flexible start's |H|, h_a and rms nutation angle"}
     H_z = spin.H * math.sqrt(1.0 - theta**2)  # rigid: H_perp = theta_rms H, H_z kept
     frames, rows = [], []
     for run, ti, yi in zip(runs, t, y, strict=True):
@@ -94,10 +213,10 @@ def spin_up(case: Case, torques, delta_h: float, theta: float, samples: int = 40
             "energy_rigid": sf.least_energy(p, spin.H, h_a) + rigid,
             "theta_slow": slow.theta_rms.to_numpy(),
         }))
-        coasting = ti > run.torque_until
-        th_full = theta_rms(yi, p, coasting)
+        th_full = theta_rms_window(yi, p, window)
         rows.append({
             "torque": run.rotor_torque, "until": run.torque_until,
+            "window": asdict(window), "theta_rtol": THETA_RTOL, "rigid_start": rigid_start,
             "theta_initial": theta, "theta_full": th_full,
             "theta_slow": float(slow.theta_rms.iloc[-1]), "theta_rigid": theta,
             "nutation_energy_initial": float(en[0]), "nutation_energy_full": float(en[-1]),
@@ -216,12 +335,16 @@ def gamma_momentum(case: Case, gamma: float) -> float:
 
 
 def resonance_passage(case: Case, gammas: tuple[float, float], torques, theta: float,
-                      coast: float = 10.0, samples: int = 2001) -> tuple[pd.DataFrame, list[dict]]:
+                      samples: int = 2001, beats: int = COAST_BEATS,
+                      samples_per_period: int = SAMPLES_PER_PERIOD
+                      ) -> tuple[pd.DataFrame, list[dict]]:
     """Spin-up from gamma = gammas[0] > 1 to gammas[1] < 1 at each torque, from the nutation
     mode: modal actions before and after, against the rigid craft (nutation unchanged) and
     the Landau-Zener estimate of the share of action that stays nutation-like,
     P = exp(-pi Delta^2 / (2 d(omega_z')/dt)), Delta the least gap between the two
-    frequencies along the path, d(omega_z')/dt = T~ / A."""
+    frequencies along the path, d(omega_z')/dt = T~ / A. ``samples`` over the torque phase;
+    the final nutation over the coast window of the end modes (:func:`coast_window`: their
+    beat is slow, 6.9 s for the paper's craft)."""
     h0, h1 = (gamma_momentum(case, g) for g in gammas)
     start = sf.mode_state(replace(case, omega_s0=h0 / case.I_r - case.omega0[2]), theta)
     p, spin0 = _steady(start)
@@ -235,9 +358,10 @@ def resonance_passage(case: Case, gammas: tuple[float, float], torques, theta: f
     total = sum(m["action"] for m in before)
     runs = [replace(start, rotor_torque=float(T), torque_until=(h1 - h0) / float(T))
             for T in torques]
-    t = np.stack([np.linspace(0.0, r.torque_until + coast, samples) for r in runs])
-    y = _run(runs, t)
     spin1 = sf.SteadySpin(spin0.H, h1)
+    window = coast_window(p, spin1, beats, samples_per_period)
+    t = _with_coast(runs, samples, window)
+    y = _run(runs, t)
     rows, frames = [], []
     for run, ti, yi in zip(runs, t, y, strict=True):
         after = modal_actions(yi[[0, 1, 4, 5], -1], p, spin1)
@@ -253,7 +377,8 @@ def resonance_passage(case: Case, gammas: tuple[float, float], torques, theta: f
             "sweep_rate": rate, "gap": gap, "torsion_frequency": math.sqrt(p.K_y / p.Iy),
             "nutation_share": nut["action"] / total, "torsion_share": tor["action"] / total,
             "landau_zener_share": math.exp(-math.pi * gap**2 / (2.0 * rate)),
-            "theta_full": theta_rms(yi, p, ti > run.torque_until), "theta_rigid": theta,
+            "theta_full": theta_rms_window(yi, p, window), "theta_rigid": theta,
+            "window": asdict(window), "theta_rtol": THETA_RTOL,
             "free_torsion_amplitude": tor["alpha_amplitude"],
         })
     return pd.concat(frames, ignore_index=True), rows
@@ -296,7 +421,8 @@ def claims(spin_rows: list[dict], sink_rows: list[dict], passage_rows: list[dict
         {"id": "spinup_flexible_vs_rigid",
          "claim": STATEMENTS["spinup_flexible_vs_rigid"], **a,
          "numbers": [{k: r[k] for k in ("torque", "theta_full", "theta_rigid", "theta_slow")}
-                     for r in spin_rows]},
+                     for r in spin_rows],
+         "window": spin_rows[0].get("window")},
         {"id": "averaged_vs_full",
          "claim": STATEMENTS["averaged_vs_full"], **b,
          "numbers": [{k: r[k] for k in ("torque", "energy_error", "theta_error")}
@@ -311,5 +437,6 @@ def claims(spin_rows: list[dict], sink_rows: list[dict], passage_rows: list[dict
          "numbers": [{k: r[k] for k in ("torque", "sweep_rate", "nutation_share",
                                          "landau_zener_share", "theta_full", "theta_rigid",
                                          "free_torsion_amplitude")}
-                     for r in passage_rows]},
+                     for r in passage_rows],
+         "window": passage_rows[0].get("window")},
     ]
