@@ -10,14 +10,15 @@ import ast
 import copy
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
+from dualspin.output import badges, report
 from dualspin.output import claims as C
-from dualspin.output import report
 from dualspin.verdict import CLAIM_VERDICTS, Verdict
 
 R, D, NR, INC = Verdict.REPRODUCED, Verdict.DIFFERS, Verdict.NOT_REPRODUCIBLE, Verdict.INCONCLUSIVE
@@ -345,7 +346,7 @@ def test_markdown_report_is_generated_from_the_data(tmp_path):
     assert "4 reproduced" not in md or "differs" in md
     assert "k2 = -0.241" in md and "19.6 times larger" in md
     assert "γ = 0.297" in md  # from the frequencies table, unperturbed torsion
-    assert "\\tilde{T} \\omega_{s}$" in md  # the effect formula typeset
+    assert "\\tilde{T} \\omega_{s}\n```" in md  # the effect formula typeset, below the table
     assert "as the paper says" not in md
     assert "on the grid's edge" in md  # pointing argmin at k2 = -0.9
     res["pointing_design"]["minimum"]["k2"] = 0.05
@@ -373,4 +374,108 @@ def test_html_report_has_mathml_and_fails_on_missing_image(tmp_path):
     html = report.render_html(res, paths, base)
     assert html.startswith("<!DOCTYPE html>") and "data:image/png;base64" in html
     assert '<math xmlns="http://www.w3.org/1998/Math/MathML"' in html
-    assert "MATH0END" not in html and "T_tilde" not in html
+    assert not re.search(r"RAW\d+END", html) and "T_tilde" not in html
+
+
+def _table_rows(md: str) -> list[str]:
+    return [line for line in md.splitlines() if line.startswith("|")]
+
+
+def _pngs(root: Path) -> None:
+    png = bytes.fromhex("89504e470d0a1a0a")
+    for rel in ("paper_figures/fig3.png", "paper_figures/fig4.png",
+                *(f"paper_figures/fig{n}.png" for n in (5, 6, 7, 8)),
+                *(f"results/figures/fig_{n}.png" for n in ("epsilon", "validity", "pointing",
+                                                           "claims"))):
+        (root / rel).parent.mkdir(parents=True, exist_ok=True)
+        (root / rel).write_bytes(png)
+
+
+def test_markdown_tables_hold_no_display_math(tmp_path):
+    """GitHub renders $…$ in a cell, but not a display block: long formulas go below."""
+    res = results()
+    long_expr = " + ".join(f"omega_x**{i}*alpha_dot*C_{i}" for i in range(1, 40))
+    next(c for c in res["checks"] if c["equation"] == "8")["formulas"].append(
+        {"name": "d|H|^2/dt", "expr": long_expr})
+    md = report.render_markdown(res, _write(res, tmp_path))
+    rows = _table_rows(md)
+    assert rows and not any("$$" in r or "```" in r or "aligned" in r for r in rows)
+    for r in rows:  # every inline formula of a cell is closed within the cell
+        for cell in re.split(r"(?<!\\)\|", r):
+            assert cell.count("$") % 2 == 0, cell
+    assert "C_{39}" in md and "<details><summary>d|H|^2/dt" in md  # folded below
+
+
+def test_report_has_contents_and_numbered_captions(tmp_path):
+    res = results()
+    paths = _write(res, tmp_path)
+    md = report.render_markdown(res, paths)
+    assert "[TOC]" not in md and "**Contents**" in md
+    assert "- [Equations: the errata](#equations-the-errata)" in md
+    captions = re.findall(r"^\*Figure (\d+)\. ", md, re.M)
+    assert captions == [str(n) for n in range(1, len(captions) + 1)] and len(captions) >= 9
+    _pngs(tmp_path)
+    html = report.render_html(res, paths, tmp_path / "results")
+    assert '<div class="toc"><span class="toctitle">Contents</span>' in html
+    assert html.count("<figcaption><strong>Figure ") == len(captions)
+
+
+def test_badges_carry_the_verdict_word(tmp_path):
+    res = results()
+    paths = _write(res, tmp_path)
+    rows = report.evaluate(C.claims_for(res), res, report.environment())
+    md = report.render_markdown(res, paths)
+    for r in rows:
+        assert f"| {badges.BADGES[r.outcome.verdict].symbol} **{r.outcome.verdict}** |" in md
+    _pngs(tmp_path)
+    html = report.render_html(res, paths, tmp_path / "results")
+    words = re.findall(r'<span class="badge"[^>]*><span[^>]*>.</span> ([^<]+)</span>', html)
+    assert set(words) == {str(r.outcome.verdict) for r in rows} | {"differs", "incomplete"}
+    # the word is text of the page (not only a colour): without tags it reads on its own
+    text = re.sub(r"<[^>]+>", "", html)
+    assert "✓ reproduced" in text and "⊘ not reproducible" in text
+
+
+def test_errata_are_typeset_side_by_side_with_the_differing_term_marked(tmp_path):
+    res = results()
+    paths = _write(res, tmp_path)
+    _pngs(tmp_path)
+    html = report.render_html(res, paths, tmp_path / "results")
+    errata = html.split('id="equations-the-errata"')[1].split("<h2")[0]
+    assert "_bar" not in errata and not re.search(r"_p\*", errata)  # no raw identifiers
+    pair = errata.split('<div class="pair">')[1]
+    printed, derived = pair.split('<div class="side-title">derived</div>')
+    # Eq 8 prints alpha_dot*omega_z for the derived omega_x*omega_z: that term is marked
+    assert re.search(r'class="diff">.*<mo>.</mo></mover>.*&#969;.*<mi>z</mi>', printed)
+    assert re.search(r'class="diff">.*&#969;.*<mi>x</mi>', derived)
+    md = report.render_markdown(res, paths)
+    section = md.split("### Eq 8: differs")[1].split("###")[0]
+    assert "\\boxed{\\dot{\\alpha} \\omega_{z}}" in section
+    assert "\\boxed{\\omega_{x} \\omega_{z}}" in section
+
+
+def test_glance_rows_are_the_claims(tmp_path):
+    from dualspin.output.figures import claims as fig_claims
+
+    res = results()
+    rows = report.evaluate(C.claims_for(res), res, report.environment())
+    table = report.claims_table(rows)
+    assert [t["key"] for t in table] == [r.claim.key for r in rows]
+    assert [t["verdict"] for t in table] == [str(r.outcome.verdict) for r in rows]
+    by = {t["key"]: t for t in table}
+    assert by["fig4_printed"]["paper"] == -0.25 and by["fig4_printed"]["reproduced"] == -0.241
+    assert by["fig4_printed"]["band"] == pytest.approx([-0.27, -0.23])
+    assert by["eq63"]["reproduced"] == 1.35 and by["eq63"]["paper"] == 26.5
+    info = fig_claims.fig_claims(json.loads(json.dumps(table)), tmp_path / "g.pdf",
+                                 tmp_path / "g.png")
+    assert info["rows"] == len(rows) and info["keys"] == [r.claim.key for r in rows]
+    # the report refuses a claims table (glance figure) that is not its claims
+    paths = _write(res, tmp_path)
+    stale = [dict(t) for t in table]
+    stale[0]["verdict"] = "reproduced" if stale[0]["verdict"] != "reproduced" else "differs"
+    with pytest.raises(ValueError, match="claims table"):
+        report.render_markdown(res, paths, stale)
+    assert "The claims at a glance" not in report.render_markdown(res, paths, table)
+    paths["claims_figure"] = str(tmp_path / "results" / "figures" / "fig_claims.png")
+    md = report.render_markdown(res, paths, table)
+    assert "![Figure 1](figures/fig_claims.png)" in md and "*Figure 1. The claims at a glance" in md

@@ -19,6 +19,7 @@ MODULES = (
     "dualspin.analysis.slowflow",
     "dualspin.analysis.peer",
     "dualspin.output.recording.writer",
+    "dualspin.output.badges",
 )
 
 

@@ -97,9 +97,11 @@ def test_errata_columns_are_typeset_and_whole():
     md = errata.render_errata(checks, {"printed_eom_drift": drift, "numeric_tie":
                                        {"max_rel_diff": 1e-15}, "ocr_fixes": []},
                               {"numeric_tie": {"max_rel_diff": 1e-15}})
-    row = next(line for line in md.splitlines() if line.startswith("| 8 |"))
-    assert "…" not in row and row.count("$") == 6  # printed, derived, the effect's formula
-    assert "C_{59}" in row and "\\dot{\\alpha}" in row and "a*b_c \\| d" in row
+    row = next(line for line in md.splitlines() if line.startswith("| [8]"))
+    assert "$" not in row  # formulas are set below the table, whole and typeset
+    section = md.split("### Eq 8: differs")[1]
+    assert "…" not in section and section.count("```math") == 3  # printed, derived, effect's
+    assert "C_{59}" in section and "\\dot{\\alpha}" in section and "$a b_{c}$ \\| d" in section
 
 
 def test_every_registered_result_is_an_output_of_its_rule():

@@ -150,7 +150,7 @@ STAGE_DIRS = {
     "figures": ("paper_figures/", "results/figures/"),
     "recordings": ("results/rerun/",),
     "maneuvers": ("results/maneuver/",),
-    "report": ("results/report.",),
+    "report": ("results/report.", "results/claims."),
 }
 
 

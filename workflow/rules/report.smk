@@ -1,9 +1,63 @@
 # The reproduction at a glance: paper and reproduction side by side.
 
+REPORT_CONFIG = {"figures": config["figures"], "paper_case": config["paper_case"]}
+
+
+rule claims:
+    input:
+        unpack(
+            lambda w: report_inputs(
+                CASE_NAME, PEER_CASES if PEER_ON else (), derived=False
+            )
+        ),
+    output:
+        table="results/claims.json",
+    log:
+        "logs/claims.log",
+    conda:
+        "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    params:
+        config=REPORT_CONFIG,
+        code=PKG_DIGEST,
+    script:
+        "../scripts/claims.py"
+
+
+rule fig_claims:
+    input:
+        table="results/claims.json",
+        style=STYLE,
+    output:
+        pdf="results/figures/fig_claims.pdf",
+        png=report(
+            "results/figures/fig_claims.png",
+            caption="../report/fig_claims.rst",
+            category="Summary",
+        ),
+        info="results/figures/fig_claims.json",
+    log:
+        "logs/figures/fig_claims.log",
+    conda:
+        "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    params:
+        figures=config["figures"],
+        code=code_digest("claims"),
+    script:
+        "../scripts/figure.py"
+
 
 rule report:
     input:
         unpack(lambda w: report_inputs(CASE_NAME, PEER_CASES if PEER_ON else ())),
+        claims_figure="results/figures/fig_claims.png",
         figures=expand("paper_figures/fig{n}.png", n=range(3, 9)),
         extra=expand(
             "results/figures/fig_{name}.png", name=("validity", "epsilon", "pointing")
@@ -35,10 +89,15 @@ rule report:
         mem_mb=500,
         runtime=5,
     params:
-        config={"figures": config["figures"], "paper_case": config["paper_case"]},
+        config=REPORT_CONFIG,
         code=PKG_DIGEST,
     script:
         "../scripts/report.py"
 
 
-ALL_OUTPUTS += ["results/report.md", "results/report.html"]
+ALL_OUTPUTS += [
+    "results/report.md",
+    "results/report.html",
+    "results/claims.json",
+    *expand("results/figures/fig_claims.{ext}", ext=("pdf", "png", "json")),
+]

@@ -10,7 +10,7 @@ if TYPE_CHECKING:
 from _common import script_log
 
 from dualspin.io import read_table, write_json
-from dualspin.output.figures import epsilon, fig3, fig4, fig5_8, pointing, validity
+from dualspin.output.figures import claims, epsilon, fig3, fig4, fig5_8, pointing, validity
 
 with script_log(snakemake):
     inp, out, fig = snakemake.input, snakemake.output, snakemake.params.figures
@@ -37,6 +37,8 @@ with script_log(snakemake):
         info = pointing.fig_pointing(
             read_table(inp.table), read_table(inp.nutation), design_point, **files
         )
+    elif rule == "fig_claims":
+        info = claims.fig_claims(json.loads(open(inp.table).read()), **files)
     else:
         raise ValueError(f"no figure for rule {rule!r}")
     logging.info("%s: %s", rule, info)

@@ -8,13 +8,15 @@ lambdified Lagrangian derivation at random states, and :func:`kbm_audit` does th
 
 from __future__ import annotations
 
+import html
+
 import numpy as np
 
 from dualspin.audit import derivation, formulas
 from dualspin.errors import ValidationFailed
 from dualspin.model import eom
 from dualspin.model.parameters import Case
-from dualspin.verdict import EQUATION_VERDICTS
+from dualspin.verdict import EQUATION_VERDICTS, Verdict
 
 TIE_TOLERANCE = 1e-10  # relative; both sides are exact formulas evaluated in double precision
 STATUSES = EQUATION_VERDICTS
@@ -112,24 +114,50 @@ def merge(*audits: dict) -> list[dict]:
 
 
 def _cell(text: str) -> str:
-    """A Markdown table cell: whitespace collapsed, pipes escaped, never shortened."""
-    return " ".join(str(text).split()).replace("|", "\\|")
+    """Prose for Markdown (a table cell too): whitespace collapsed, markup escaped, names and
+    products in the paper's notation (:func:`formulas.prose`), never shortened."""
+    return formulas.prose(str(text), math=lambda e: f"${formulas.latex(e)}$")
 
 
-def _math_cell(text: str) -> str:
-    """A formula as ``$LaTeX$`` (code when it is not one sympy expression), pipes escaped."""
-    return formulas.markdown_math(str(text)).replace("|", "\\|")
+def _badge(status: str) -> str:
+    """A status as symbol and word (readable without colour), the symbol of its verdict."""
+    from dualspin.output import badges
+
+    return badges.markdown(status)
 
 
-def effect_cell(check: dict) -> str:
-    """The effect prose followed by each of its formulas, typeset."""
-    parts = [_cell(check["effect"])]
-    parts += [f"{_cell(f['name'])} = {_math_cell(f['expr'])}" for f in check.get("formulas", ())]
-    return "; ".join(parts)
+def _folded_formulas(check: dict) -> list[str]:
+    """Each long formula of a check (e.g. the invariant rates) folded under its name."""
+    out = []
+    for f in check.get("formulas", ()):
+        expr = formulas.parse(str(f["expr"]))
+        body = (formulas.markdown_display(expr) if expr is not None
+                else formulas.markdown_math(str(f["expr"])))
+        n = len(formulas.terms(expr)) if expr is not None else 0
+        title = formulas.prose(str(f["name"]), escape=lambda s: html.escape(s, quote=False))
+        out += [f"<details><summary>{title} ({n} terms)</summary>", "", body, "",
+                "</details>", ""]
+    return out
+
+
+def _equation_section(c: dict) -> list[str]:
+    """One equation: printed and derived set one above the other, the differing terms boxed,
+    then the evidence and the effect in the paper's notation."""
+    title = f"Eq {c['equation']}: {c['status']}"
+    lines = [f"### {title}", "", formulas.markdown_pair(str(c["printed"]), str(c["derived"])),
+             "", f"**Evidence.** {_cell(c['evidence'])}", ""]
+    if c.get("effect") and c["effect"] != "none":
+        lines += [f"**Effect.** {_cell(c['effect'])}", ""]
+    return lines + _folded_formulas(c)
 
 
 def render_errata(checks: list[dict], eom: dict, kbm: dict) -> str:
-    """``errata.md``: a referee's table of every checked equation."""
+    """``errata.md``: every checked equation, printed beside derived, in the paper's notation.
+
+    A summary table (equation, verdict, effect) first, then each equation that is not
+    confirmed with its printed and derived forms as display formulas, the terms in which
+    they differ boxed, then the confirmed ones folded. No formula sits in a table cell.
+    """
     counts = {s: sum(c["status"] == s for c in checks) for s in STATUSES}
     drift = eom["printed_eom_drift"]
     lines = [
@@ -140,7 +168,8 @@ def render_errata(checks: list[dict], eom: dict, kbm: dict) -> str:
         "derived again with sympy from the Lagrangian (`dualspin.audit.derivation`,",
         "`dualspin.audit.derivation_kbm`). Verdicts: "
         + ", ".join(f"{n} {s}" for s, n in counts.items())
-        + ".",
+        + ". Formulas are set in the paper's notation; in each printed / derived pair the "
+        "terms in which the two differ are boxed.",
         "",
         "## Numerical effect of the equation-of-motion errata (paper case)",
         "",
@@ -165,14 +194,24 @@ def render_errata(checks: list[dict], eom: dict, kbm: dict) -> str:
         "",
         "## Equation by equation",
         "",
-        "| Eq | verdict | printed | derived | evidence | effect |",
-        "|---|---|---|---|---|---|",
+        "| Eq | verdict | effect |",
+        "|---|---|---|",
     ]
     for c in checks:
-        lines.append(
-            f"| {c['equation']} | **{c['status']}** | {_math_cell(c['printed'])} | "
-            f"{_math_cell(c['derived'])} | {_cell(c['evidence'])} | {effect_cell(c)} |"
-        )
+        title = f"Eq {c['equation']}: {c['status']}"
+        link = f"[{c['equation']}](#{formulas.github_slug(title)})"
+        lines.append(f"| {link} | {_badge(c['status'])} | {_cell(c['effect'])} |")
+    bad = [c for c in checks if c["status"] != Verdict.CONFIRMED]
+    good = [c for c in checks if c["status"] == Verdict.CONFIRMED]
+    if bad:
+        lines += ["", "## The errata", ""]
+        for c in bad:
+            lines += _equation_section(c)
+    if good:
+        lines += ["", "## Confirmed equations", ""]
+        for c in good:
+            lines += [f"<details><summary>Eq {c['equation']}: confirmed</summary>", "",
+                      *_equation_section(c)[2:], "</details>", ""]
     lines += [
         "",
         "## OCR readings (not errata)",

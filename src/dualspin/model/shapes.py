@@ -132,6 +132,9 @@ def triangle_violations(inertia, label: str, rtol: float = 1e-12) -> list[str]:
     return out
 
 
+EQ63_RTOL = 5e-3  # Eq 63 prints three significant digits: half a unit of the third
+
+
 def eq63_check(mass: float = 20.0, density: float = 100.0) -> dict:
     """Does (k1, k2) = (0, -0.25) with the Eq 62 mass and density give Eq 63's inertias?
 
@@ -154,7 +157,7 @@ def eq63_check(mass: float = 20.0, density: float = 100.0) -> dict:
                 "inertia": ii.tolist(),
                 "ratio_paper_over_model": factor,
                 "ratios_consistent": bool(np.allclose(ii / ii[0], paper / paper[0], rtol=1e-3)),
-                "reproduces_eq63": bool(np.allclose(ii, paper, rtol=5e-3)),
+                "reproduces_eq63": bool(np.allclose(ii, paper, rtol=EQ63_RTOL)),
                 "mass_for_eq63_kg": mass * factor**0.6,
                 "density_for_eq63_kg_m3": density * factor**-1.5,
             }

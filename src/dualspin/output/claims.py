@@ -306,8 +306,8 @@ def fit_claim(variable: str) -> Claim:
 
 
 def sampled_extremum_error(y) -> float:
-    """Bound on how far the extrema of samples y fall inside the curve's: |y''| h^2 / 8 per
-    extremum, with y'' h^2 the largest second difference (so both extrema: / 4)."""
+    """Bound on how far the extrema of samples y fall inside the curve's: ``|y''| h**2 / 8``
+    per extremum, with ``y'' h**2`` the largest second difference (so both extrema: / 4)."""
     y = np.asarray(y, dtype=float)
     return float(np.max(np.abs(np.diff(y, 2)))) / (2 * 2)
 

@@ -2,9 +2,16 @@
 
 :func:`load_results` reads the pipeline's result files (paths given by the caller),
 :func:`evaluate` runs each claim of :mod:`dualspin.output.claims` on them, :func:`context`
-gathers the numbers the prose needs, and the Jinja2 template ``templates/report.md.j2``
-renders both ``report.md`` (formulas as ``$LaTeX$``) and ``report.html`` (formulas as
-presentation MathML, images inlined: one self-contained page).
+gathers the numbers the prose needs, and the Jinja2 template ``templates/report.md.j2`` (one
+file per section under ``templates/sections/``) renders both ``report.md`` (formulas as
+``$LaTeX$``, long ones as fenced ``math`` blocks below the tables) and ``report.html``
+(formulas as presentation MathML, images inlined: one self-contained page).
+
+What a reader looks at first: a table of contents, the claims-at-a-glance figure (drawn
+from ``results/claims.json``, :func:`claims_table`), verdicts as badges (symbol and word,
+:mod:`dualspin.output.badges`), the errata as printed and derived equation side by side with
+the differing terms marked (:func:`dualspin.audit.formulas.term_marks`), in the paper's
+notation (ω̄ₓ, ᾱ′), long derived formulas folded, every figure numbered with a caption.
 """
 
 from __future__ import annotations
@@ -12,19 +19,23 @@ from __future__ import annotations
 import base64
 import json
 import math
+import os
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
+from html import escape as html_escape
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from dualspin.audit import formulas
 from dualspin.errors import missing_extra
 from dualspin.io import read_table
+from dualspin.output import badges, glance
 from dualspin.output import claims as C
 from dualspin.output.results import RESULTS
-from dualspin.verdict import Outcome, Verdict
+from dualspin.verdict import CLAIM_VERDICTS, Outcome, Verdict
 
 try:
     import jinja2
@@ -86,13 +97,10 @@ def signed_pct(x, digits: int = 3) -> str:
     return f"{100 * float(x):+.{digits}g} %"
 
 
-MARKDOWN_SPECIALS = re.compile(r"([\\`*_|\[\]])")
-
-
 def prose(text) -> str:
     """Plain text for Markdown (a table cell too): whitespace collapsed and every character
     Markdown would read as markup escaped, so sympy text like a*b_c stays literal."""
-    return MARKDOWN_SPECIALS.sub(r"\\\1", " ".join(str(text).split()))
+    return formulas.markdown_escape(" ".join(str(text).split()))
 
 
 def md_table(df: pd.DataFrame, floatfmt: str = ".3g") -> str:
@@ -105,35 +113,103 @@ def md_table(df: pd.DataFrame, floatfmt: str = ".3g") -> str:
     return "\n".join(out)
 
 
-class _Math:
-    """The ``math`` filter: LaTeX between ``$`` for Markdown; for HTML a placeholder that
-    :meth:`restore` replaces by MathML after the Markdown conversion (so no Markdown rule
-    can touch the formula)."""
+class _Raw:
+    """What the template sets differently for Markdown and HTML: formulas (``$LaTeX$`` or
+    MathML), verdict badges, figures with captions, side-by-side equations, folds. For HTML
+    each is a placeholder that :meth:`restore` replaces after the Markdown conversion (so no
+    Markdown rule can touch it)."""
 
     def __init__(self, html: bool):
         self.html = html
         self.stash: list[str] = []
+        self.n_figures = 0
+
+    def _keep(self, raw: str) -> str:
+        self.stash.append(raw)
+        return f"RAW{len(self.stash) - 1}END"
+
+    def restore(self, html: str) -> str:
+        # a stashed piece may hold placeholders of its own (a formula inside an equation pair)
+        while re.search(r"RAW\d+END", html):
+            html = re.sub(r"RAW(\d+)END", lambda m: self.stash[int(m.group(1))], html)
+        return html
+
+    # -- formulas
+    def expr(self, expr, display: bool = False, marks=frozenset()) -> str:
+        if self.html:
+            return self._keep(formulas.mathml(expr, display, marks))
+        if display:
+            return f"\n{formulas.markdown_display(expr, marks)}\n"
+        return f"${formulas.latex(expr, marks)}$"
 
     def __call__(self, text: str, display: bool = False) -> str:
-        from dualspin.audit import formulas
-
-        if not self.html:
-            return formulas.markdown_math(str(text))
+        """The ``math`` filter: sympy text typeset, or as code when it is not one formula."""
         expr = formulas.parse(str(text))
         if expr is None:
             return "`" + " ".join(str(text).split()) + "`"
-        self.stash.append(formulas.mathml(expr, display))
-        return f"MATH{len(self.stash) - 1}END"
+        return self.expr(expr, display)
 
-    def restore(self, html: str) -> str:
-        return re.sub(r"MATH(\d+)END", lambda m: self.stash[int(m.group(1))], html)
+    def notation(self, text) -> str:
+        """The ``notation`` filter: prose with its symbol names and products in the paper's
+        notation (:func:`dualspin.audit.formulas.prose`)."""
+        return formulas.prose(str(text), math=self.expr)
+
+    def title(self, text) -> str:
+        """The ``title`` filter: prose for an HTML element Markdown does not convert (a fold's
+        summary line): names in the paper's notation, HTML-escaped, formulas as MathML in
+        HTML and as text in Markdown."""
+        return formulas.prose(str(text), math=self.expr if self.html else None,
+                              escape=lambda s: html_escape(s, quote=False))
+
+    # -- verdicts, figures, equations
+    def badge(self, verdict) -> str:
+        """A verdict (claim or equation) as symbol and word; in HTML also coloured."""
+        if not self.html:
+            return badges.markdown(verdict)
+        return self._keep(badges.html(verdict))
+
+    def figure(self, src: str, caption: str) -> str:
+        """A numbered figure with its caption."""
+        self.n_figures += 1
+        n = self.n_figures
+        if not self.html:
+            return f"![Figure {n}]({src})\n\n*Figure {n}. {caption}*"
+        return self._keep(f'<figure id="figure-{n}"><img src="{src}" alt="Figure {n}: '
+                          f'{html_escape(caption)}"><figcaption><strong>Figure {n}.</strong> '
+                          f"{caption}</figcaption></figure>")
+
+    def pair(self, check: dict) -> str:
+        """A check's printed and derived equations, differing terms marked: side by side in
+        HTML, one above the other in Markdown; as code when a side is no formula."""
+        if not self.html:
+            return formulas.markdown_pair(str(check["printed"]), str(check["derived"]))
+        p, d = formulas.parse(str(check["printed"])), formulas.parse(str(check["derived"]))
+        if p is None or d is None:
+            return f"printed: {self(check['printed'])}; derived: {self(check['derived'])}"
+        mp, md = formulas.term_marks(p, d)
+        cells = "".join(f'<div class="side"><div class="side-title">{name}</div>'
+                        f"{formulas.mathml(e, True, marks)}</div>"
+                        for name, e, marks in (("printed", p, mp), ("derived", d, md)))
+        return self._keep(f'<div class="pair">{cells}</div>')
+
+    def fold(self, summary: str, body: str) -> str:
+        """Content folded under a summary line (``<details>``, which GitHub renders too;
+        Markdown inside it is converted in HTML as well)."""
+        attr = ' markdown="1"' if self.html else ""
+        return f"<details{attr}><summary>{summary}</summary>\n\n{body}\n\n</details>"
+
+    @staticmethod
+    def n_terms(text: str) -> int:
+        """The ``n_terms`` filter: how many terms a formula is set with."""
+        expr = formulas.parse(str(text))
+        return 0 if expr is None else len(formulas.terms(expr))
 
 
 def environment() -> jinja2.Environment:
     env = jinja2.Environment(loader=TEMPLATES, undefined=jinja2.StrictUndefined,
                              keep_trailing_newline=True, autoescape=False)
     env.filters |= {"num": num, "fix": fix, "pct": pct, "signed_pct": signed_pct,
-                    "table": md_table, "cell": prose}
+                    "table": md_table, "cell": prose, "slug": formulas.github_slug}
     return env
 
 
@@ -160,7 +236,8 @@ def evaluate(claims: list[C.Claim], results: Mapping, env: jinja2.Environment,
 
 
 def counts(rows: list[Row]) -> dict[Verdict, int]:
-    return {v: sum(r.outcome.verdict == v for r in rows) for v in Verdict}
+    """How many rows have each claim verdict (:data:`~dualspin.verdict.CLAIM_VERDICTS`)."""
+    return {v: sum(r.outcome.verdict == v for r in rows) for v in CLAIM_VERDICTS}
 
 
 # -- the numbers the prose needs -----------------------------------------------------------
@@ -235,36 +312,84 @@ def context(results: Mapping, rows: list[Row], paths: Mapping) -> dict:
                      "max": float(nut.max()), "dn": dn, "dn_rel": dn / float(np.ptp(nut)),
                      "rates_err": float(fit.loc[("wx_bar", "derived"), "max_err_rel_amplitude"])},
         "rrds": [str(Path(p).relative_to(root)) for p in paths["rrds"]],
+        "glance": (Path(os.path.relpath(paths["claims_figure"], paths["rrd_root"])).as_posix()
+                   if "claims_figure" in paths else None),
     }
 
 
-# -- rendering ----------------------------------------------------------------------------
-def _render(results: Mapping, paths: Mapping, html: bool) -> tuple[str, _Math]:
-    env = environment()
-    maths = _Math(html)
-    env.filters["math"] = maths
-    env.filters["effect"] = lambda c: _effect(c, maths)
+# -- the claims table (results/claims.json) the glance figure draws ----------------------
+def claims_table(rows: list[Row], peer_rows: list[Row] = ()) -> list[dict]:
+    """One record per claim: key, statement, verdict and its numbers.
+
+    Parameters
+    ----------
+    rows, peer_rows : list of Row
+        The paper's evaluated claims and the Basilisk comparisons (:func:`evaluate`).
+
+    Returns
+    -------
+    list of dict
+        Per claim ``key``, ``table`` (``paper`` or ``peer``), ``statement``, ``verdict``,
+        ``tolerance`` and the fields of :class:`dualspin.output.glance.Measure` (``label``,
+        ``quantity``, ``paper``, ``reproduced``, ``band``), the paper's claims first.
+    """
+    return [{"key": r.claim.key, "table": table, "statement": r.claim.statement,
+             "verdict": str(r.outcome.verdict), "tolerance": r.claim.tolerance,
+             **glance.measure(r.claim.key, r.outcome).as_dict()}
+            for table, rs in (("paper", rows), ("peer", peer_rows)) for r in rs]
+
+
+def _evaluate_all(results: Mapping, paths: Mapping, env: jinja2.Environment):
     rows = evaluate(C.claims_for(results), results, env, paths)
-    peer_rows = evaluate(C.peer_claims(results), results, env, paths)
+    return rows, evaluate(C.peer_claims(results), results, env, paths)
+
+
+def build_claims_table(paths: Mapping, config: dict) -> list[dict]:
+    """``results/claims.json`` from the result files named in ``paths`` (:func:`claims_table`)."""
+    results = load_results(paths, config)
+    return claims_table(*_evaluate_all(results, paths, environment()))
+
+
+def check_claims_table(table: list[dict] | None, rows: list[Row], peer_rows: list[Row]) -> None:
+    """Raise ValueError when the claims table (the glance figure's data) is not these claims
+    with these verdicts; nothing to check for ``table`` None."""
+    if table is None:
+        return
+    have = [(t["key"], t["verdict"]) for t in table]
+    want = [(r.claim.key, str(r.outcome.verdict)) for r in (*rows, *peer_rows)]
+    if have != want:
+        raise ValueError(f"claims table (glance figure) {have} is not the report's claims {want}")
+
+
+# -- rendering ----------------------------------------------------------------------------
+def _render(results: Mapping, paths: Mapping, html: bool,
+            table: list[dict] | None = None) -> tuple[str, _Raw]:
+    env = environment()
+    raw = _Raw(html)
+    env.filters |= {"math": raw, "notation": raw.notation, "title": raw.title,
+                    "badge": raw.badge, "n_terms": raw.n_terms}
+    env.globals |= {"figure": raw.figure, "pair": raw.pair, "fold": raw.fold, "html": html}
+    rows, peer_rows = _evaluate_all(results, paths, env)
+    check_claims_table(table, rows, peer_rows)
     text = env.get_template("report.md.j2").render(**context(results, rows, paths),
                                                   peer_rows=peer_rows,
                                                   peer_counts=counts(peer_rows))
-    return text, maths
+    return text, raw
 
 
-def _effect(check: dict, maths: _Math) -> str:
-    """The effect cell: the prose, then each formula typeset (pipes escaped for the table)."""
-    parts = [prose(check["effect"])]
-    parts += [f"{prose(f['name'])} = {maths(f['expr'], display=True)}"
-              for f in check.get("formulas", ())]
-    return "; ".join(parts)
+def markdown_toc(text: str) -> str:
+    """The ``[TOC]`` line replaced by a list of the ``##`` sections (GitHub anchors)."""
+    items = [f"- [{t}](#{formulas.github_slug(t)})" for t in re.findall(r"^## (.+)$", text, re.M)]
+    return text.replace("[TOC]", "**Contents**\n\n" + "\n".join(items), 1)
 
 
-def render_markdown(results: Mapping, paths: Mapping) -> str:
-    return _render(results, paths, html=False)[0]
+def render_markdown(results: Mapping, paths: Mapping, table: list[dict] | None = None) -> str:
+    """``report.md``: GitHub Markdown, formulas as LaTeX, no display formula in a table."""
+    return markdown_toc(_render(results, paths, html=False, table=table)[0])
 
 
-def render_html(results: Mapping, paths: Mapping, base: Path) -> str:
+def render_html(results: Mapping, paths: Mapping, base: Path,
+                table: list[dict] | None = None) -> str:
     """One self-contained page: the same template, MathML formulas, images as data URIs.
 
     An image the report refers to that does not exist is an error, not a silent gap.
@@ -274,8 +399,11 @@ def render_html(results: Mapping, paths: Mapping, base: Path) -> str:
     except ModuleNotFoundError as exc:
         raise missing_extra(exc, "report") from None
 
-    text, maths = _render(results, paths, html=True)
-    body = maths.restore(markdown.markdown(text, extensions=["tables", "toc"]))
+    text, raw = _render(results, paths, html=True, table=table)
+    converter = markdown.Markdown(extensions=["tables", "toc", "md_in_html"],
+                                  extension_configs={"toc": {"title": "Contents",
+                                                             "toc_depth": "2-2"}})
+    body = raw.restore(converter.convert(text))
 
     def inline(m):
         path = (base / m.group(1)).resolve()
@@ -288,6 +416,9 @@ def render_html(results: Mapping, paths: Mapping, base: Path) -> str:
 
 
 def build_report(paths: Mapping, config: dict, base: Path) -> tuple[str, str]:
-    """(Markdown, HTML) of the report from the result files named in ``paths``."""
+    """(Markdown, HTML) of the report from the result files named in ``paths``; when
+    ``paths`` names the claims table (``claims``), it must hold the report's claims."""
     results = load_results(paths, config)
-    return render_markdown(results, paths), render_html(results, paths, base)
+    table = results.get("claims")
+    return (render_markdown(results, paths, table),
+            render_html(results, paths, base, table))

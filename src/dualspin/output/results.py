@@ -30,10 +30,13 @@ RESULTS = {
     "maneuver_energy_sink": ("maneuver_energy_sink", "results/maneuver/energy_sink.json"),
     "maneuver_resonance": ("maneuver_resonance", "results/maneuver/resonance.json"),
     "design": ("design", "results/design/<case>.json"),
+    "claims": ("claims", "results/claims.json"),
 }
+#: results computed from the others (the claims table is the claims' own verdicts and numbers)
+DERIVED = ("claims",)
 
 
-def report_inputs(case: str, peer_cases=()) -> dict[str, str | list[str]]:
+def report_inputs(case: str, peer_cases=(), derived: bool = True) -> dict[str, str | list[str]]:
     """Every file of :data:`RESULTS` by name, ``<case>`` filled in.
 
     Parameters
@@ -43,6 +46,9 @@ def report_inputs(case: str, peer_cases=()) -> dict[str, str | list[str]]:
     peer_cases : iterable of str
         Names of the cases compared with Basilisk (``peer`` becomes a list, empty when the
         peer is off).
+    derived : bool
+        Include the results computed from the others (:data:`DERIVED`); False gives the
+        inputs of the rule that computes them.
 
     Returns
     -------
@@ -51,6 +57,8 @@ def report_inputs(case: str, peer_cases=()) -> dict[str, str | list[str]]:
     """
     out: dict[str, str | list[str]] = {}
     for name, (_, path) in RESULTS.items():
+        if name in DERIVED and not derived:
+            continue
         if name == "peer":
             out[name] = [path.replace("<case>", c) for c in peer_cases]
         else:

@@ -16,6 +16,8 @@ points, trust levels and minima come from :mod:`dualspin.analysis` through resul
 * :mod:`~dualspin.output.figures.design_spec`: a robust design of a design spec.
 * :mod:`~dualspin.output.figures.maneuver`: spin-up, energy sink and resonance passage.
 * :mod:`~dualspin.output.figures.peer`: the Basilisk cross-check.
+* :mod:`~dualspin.output.figures.claims`: the report's claims at a glance (paper against
+  reproduced value, the agreement band, the verdict).
 
 Solutions have one look in every figure and recording (:mod:`dualspin.output.solutions`):
 numerical black solid, KBM derived / printed / improved in Okabe-Ito blue / vermillion /
