@@ -83,33 +83,44 @@ def _case_schema() -> Path | None:
     return found[0] if found else None
 
 
+def _schema_reference(path: Path, validated_by: str) -> str:
+    """Every key of a JSON Schema as a table row (what it allows, its description), then
+    each object type of its ``$defs``."""
+    import yaml
+
+    schema = yaml.safe_load(path.read_text(encoding="utf-8"))
+
+    def table(node) -> list[str]:
+        rows = ["| key | allowed | description |", "|---|---|---|"]
+        for key_path, sub in configdoc.rows(schema, node):
+            desc = " ".join(configdoc.resolve(schema, sub).get("description", "").split())
+            rows.append(f"| `{'.'.join(key_path)}` | {configdoc.allowed(schema, sub)} | "
+                        f"{desc.replace('|', chr(92) + '|')} |")
+        return rows
+
+    lines = [" ".join(schema.get("description", "").split()), "",
+             f"Generated from `{path.relative_to(ROOT).as_posix()}`, the schema "
+             f"{validated_by} validates with.", "", *table(schema)]
+    for name, node in schema.get("$defs", {}).items():
+        if node.get("type") == "object":
+            lines += ["", f"### `{name}` (shared type)", "", *table(node)]
+    return "\n".join(lines) + "\n"
+
+
 def _case_reference() -> str:
-    """Every key of the case schema as a table row (what it allows, its description)."""
+    """The case files' keys, from their schema."""
     path = _case_schema()
     if path is None:
         return (":::{note}\nCase files have no JSON Schema in this version: the keys, their "
                 "units and checks are those of {class}`dualspin.Case` and "
                 "{func}`dualspin.load_case` below.\n:::\n")
-    import yaml
+    return _schema_reference(path, "{func}`dualspin.load_case`")
 
-    schema = yaml.safe_load(path.read_text(encoding="utf-8"))
-    lines = [" ".join(schema.get("description", "").split()), "",
-             f"Generated from `{path.relative_to(ROOT).as_posix()}`, the schema "
-             "{func}`dualspin.load_case` validates with.", "",
-             "| key | allowed | description |", "|---|---|---|"]
-    for key_path, node in configdoc.rows(schema, schema):
-        desc = " ".join(configdoc.resolve(schema, node).get("description", "").split())
-        lines.append(f"| `{'.'.join(key_path)}` | {configdoc.allowed(schema, node)} | "
-                     f"{desc.replace('|', chr(92) + '|')} |")
-    for name, node in schema.get("$defs", {}).items():
-        if node.get("type") == "object":
-            lines += ["", f"### `{name}` (shared type)", "", "| key | allowed | description |",
-                      "|---|---|---|"]
-            for key_path, sub in configdoc.rows(schema, node):
-                desc = " ".join(configdoc.resolve(schema, sub).get("description", "").split())
-                lines.append(f"| `{'.'.join(key_path)}` | {configdoc.allowed(schema, sub)} | "
-                             f"{desc} |")
-    return "\n".join(lines) + "\n"
+
+def _design_spec_reference() -> str:
+    """The design specs' keys, from their schema."""
+    return _schema_reference(ROOT / "src/dualspin/schemas/design.schema.yaml",
+                             "{func}`dualspin.analysis.robust.load_spec`")
 
 
 def _performance_table() -> str:
@@ -173,4 +184,5 @@ _write("config.md", _config_reference())
 _write("performance.md", _performance_table())
 _write("snakemake.md", _snakemake_table())
 _write("case.md", _case_reference())
+_write("design_spec.md", _design_spec_reference())
 _results()

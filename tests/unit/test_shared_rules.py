@@ -116,5 +116,5 @@ def test_every_registered_result_is_an_output_of_its_rule():
         assert rule in blocks, f"{name}: no rule {rule!r}"
         outputs = re.findall(r'"([^"]+)"', blocks[rule].split("output:", 1)[1].split("log:", 1)[0])
         patterns = [re.sub(r"\\\{\w+\\\}", "[^/]+", re.escape(o)) for o in outputs]
-        file = path.replace("<case>", "paper_eq63")
+        file = path.replace("<case>", "paper_eq63").replace("<spec>", "paper_craft")
         assert any(re.fullmatch(q, file) for q in patterns), f"{name}: {file} not made by {rule}"

@@ -56,8 +56,17 @@ rule fig_claims:
 
 rule report:
     input:
-        unpack(lambda w: report_inputs(CASE_NAME, PEER_CASES if PEER_ON else ())),
+        unpack(
+            lambda w: report_inputs(
+                CASE_NAME, PEER_CASES if PEER_ON else (), ROBUST_SPECS
+            )
+        ),
         claims_figure="results/figures/fig_claims.png",
+        robust_figures=expand(
+            "results/figures/robust_{spec}_{kind}.png",
+            spec=ROBUST_SPECS,
+            kind=("region", "pareto", "histogram"),
+        ),
         figures=expand("paper_figures/fig{n}.png", n=range(3, 9)),
         extra=expand(
             "results/figures/fig_{name}.png", name=("validity", "epsilon", "pointing")

@@ -15,6 +15,7 @@ with script_log(snakemake):
     paths = dict(snakemake.input.items())
     paths["rrds"] = list(snakemake.input.rrds)
     paths["peer"] = list(snakemake.input.peer)
+    paths["robust"] = list(snakemake.input.robust)
     paths["rrd_root"] = str(Path(snakemake.output.md).parent)
     md, html = build_report(paths, snakemake.params.config, Path(snakemake.output.md).parent)
     write_text(md, snakemake.output.md)

@@ -34,7 +34,7 @@ with script_log(snakemake):
     result = robust_finish(spec, result, table, samples, paths, integ,
                            live=Live(connect=p.connect))
     md = Path(out.md)
-    figures = {k: os.path.relpath(out[f"{k}_png"], md.parent)
-               for k in ("region", "pareto", "histogram")}
+    figures = {k: os.path.relpath(out[f"{key}_png"], md.parent)
+               for k, key in (("region", "region"), ("pareto", "pareto"), ("histogram", "hist"))}
     with atomic_path(md) as tmp:
         tmp.write_text(markdown(result, figures))

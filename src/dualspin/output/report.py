@@ -34,6 +34,7 @@ from dualspin.errors import missing_extra
 from dualspin.io import read_table
 from dualspin.output import badges, glance
 from dualspin.output import claims as C
+from dualspin.output import robust_report
 from dualspin.output.results import RESULTS
 from dualspin.verdict import CLAIM_VERDICTS, Outcome, Verdict
 
@@ -65,6 +66,9 @@ def load_results(paths: Mapping, config: dict) -> dict:
             continue
         if name == "peer":  # one summary per case compared with Basilisk
             out[name] = {Path(p).stem: json.loads(Path(p).read_text()) for p in paths[name]}
+            continue
+        if name == "robust":  # one design.json per design spec
+            out[name] = [json.loads(Path(p).read_text()) for p in paths[name]]
             continue
         path = Path(paths[name])
         out[name] = json.loads(path.read_text()) if path.suffix == ".json" else read_table(path)
@@ -371,9 +375,13 @@ def _render(results: Mapping, paths: Mapping, html: bool,
     env.globals |= {"figure": raw.figure, "pair": raw.pair, "fold": raw.fold, "html": html}
     rows, peer_rows = _evaluate_all(results, paths, env)
     check_claims_table(table, rows, peer_rows)
+    robust = [robust_report.markdown(r, {k: f"figures/robust_{r['spec']}_{k}.png"
+                                         for k in ("region", "pareto", "histogram")})
+              for r in results.get("robust", ())]
     text = env.get_template("report.md.j2").render(**context(results, rows, paths),
                                                   peer_rows=peer_rows,
-                                                  peer_counts=counts(peer_rows))
+                                                  peer_counts=counts(peer_rows),
+                                                  robust_sections=robust)
     return text, raw
 
 

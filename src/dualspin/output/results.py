@@ -4,7 +4,8 @@
 (:attr:`dualspin.output.claims.Claim.reads`), the report loads them by it
 (:func:`dualspin.output.report.load_results`) and the pipeline's report rule takes its
 inputs from :func:`report_inputs`, so a result the claims read cannot be missing from the
-DAG. ``<case>`` in a path stands for a case name (the paper's case, or each peer case).
+DAG. ``<case>`` in a path stands for a case name (the paper's case, or each peer case),
+``<spec>`` for each design spec's name.
 This module imports nothing, so the Snakefile can read it at every load.
 """
 
@@ -31,12 +32,14 @@ RESULTS = {
     "maneuver_resonance": ("maneuver_resonance", "results/maneuver/resonance.json"),
     "design": ("design", "results/design/<case>.json"),
     "claims": ("claims", "results/claims.json"),
+    "robust": ("robust_design", "results/robust/<spec>/design.json"),
 }
 #: results computed from the others (the claims table is the claims' own verdicts and numbers)
 DERIVED = ("claims",)
 
 
-def report_inputs(case: str, peer_cases=(), derived: bool = True) -> dict[str, str | list[str]]:
+def report_inputs(case: str, peer_cases=(), specs=(), derived: bool = True
+                  ) -> dict[str, str | list[str]]:
     """Every file of :data:`RESULTS` by name, ``<case>`` filled in.
 
     Parameters
@@ -46,6 +49,8 @@ def report_inputs(case: str, peer_cases=(), derived: bool = True) -> dict[str, s
     peer_cases : iterable of str
         Names of the cases compared with Basilisk (``peer`` becomes a list, empty when the
         peer is off).
+    specs : iterable of str
+        Names of the design specs of the robust design (``robust`` becomes a list).
     derived : bool
         Include the results computed from the others (:data:`DERIVED`); False gives the
         inputs of the rule that computes them.
@@ -61,6 +66,8 @@ def report_inputs(case: str, peer_cases=(), derived: bool = True) -> dict[str, s
             continue
         if name == "peer":
             out[name] = [path.replace("<case>", c) for c in peer_cases]
+        elif name == "robust":
+            out[name] = [path.replace("<spec>", s) for s in specs]
         else:
             out[name] = path.replace("<case>", case)
     return out
