@@ -32,9 +32,8 @@ import pandas as pd
 from dualspin.audit import formulas
 from dualspin.errors import missing_extra
 from dualspin.io import read_table
-from dualspin.output import badges, glance
+from dualspin.output import badges, glance, robust_report
 from dualspin.output import claims as C
-from dualspin.output import robust_report
 from dualspin.output.results import RESULTS
 from dualspin.verdict import CLAIM_VERDICTS, Outcome, Verdict
 
