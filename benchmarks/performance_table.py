@@ -121,7 +121,7 @@ def _robust_rows(b: dict) -> list[str]:
     rows = [
         f"| robust screening through the closed form ({s['what']}), one core | "
         f"**{_m(s['fused_per_s'])}**/s, {_x(s['speedup_vs_numpy'])} plain numpy "
-        f"({_m(s['numpy_per_s'])}/s); whole search with the averaged flow "
+        f"({_m(s['numpy_per_s'])}/s); whole search with the decay time "
         f"{s['search_per_s']:,.0f}/s | ≥ 10 million/s: {_met(g['screening_per_s']['met'])} |",
         f"| full-equation confirmation of {c['samples']} tolerance samples of one design, "
         f"2 threads | **{_s(c['wall_s'])}** | ≤ 60 s: {_met(g['confirmation_s']['met'])} |",

@@ -5,7 +5,7 @@
   paper's measure and the pointing bound over all time, plus the resonance margin), beside
   the same bound computed with plain numpy (:func:`dualspin.kbm.solve` and the spectral
   bound :func:`dualspin.analysis.envelope.harmonic_bound`) and beside the whole search's
-  rate (:func:`dualspin.analysis.robust.search`, with the averaged flow's decay time).
+  rate (:func:`dualspin.analysis.robust.search`, with the damped linearisation's decay time).
 - ``confirmation``: wall time of the full-equation confirmation of 1000 tolerance samples of
   one design over the spec's window (the batched integrator on 2 threads).
 - ``command``: wall time of ``dualspin design SPEC.yaml`` in a fresh process on a

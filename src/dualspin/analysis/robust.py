@@ -5,8 +5,8 @@ A design spec (:func:`load_spec`, schema ``dualspin/schemas/design.schema.yaml``
 craft, the design variables with their bounds (the candidates are the full grid over them),
 the requirements, the tolerances (N samples per candidate from a seeded stream) and the
 objective. For every candidate x tolerance sample the requirements are measured on the KBM
-closed form (``improved`` variant by default, see :data:`DEFAULT_VARIANT`) and the averaged
-flow (:mod:`dualspin.analysis.slowflow`), all vectorised:
+closed form (``improved`` variant by default, see :data:`DEFAULT_VARIANT`) and the damped
+linearisation of :mod:`dualspin.analysis.slowflow`, all vectorised:
 
 ``pointing``
     peak cone-angle error of a boresight b, angle(b, H) - angle(b, z), over ALL time: the
@@ -21,8 +21,9 @@ flow (:mod:`dualspin.analysis.slowflow`), all vectorised:
 ``resonance_margin``
     min(|gamma - 1|, |3 gamma - 1|), gamma of Eq 14.
 ``decay_time``
-    the nutation angle's time constant 2 / (c_y q) of the averaged flow (E_n decays at
-    c_y q; the angle goes as sqrt(E_n)); inf for a growing or undamped nutation.
+    the nutation angle's time constant -1 / Re(lambda) of the nutation mode of the damped
+    linearised motion (:func:`decay_time`; the averaged flow's 2 / (c_y q) is its first
+    order in c_y); inf for a growing or undamped nutation.
 ``tip_mass``
     the tip's mass.
 
@@ -80,6 +81,8 @@ MIN_CONFIRM = 1000
 MAX_CANDIDATES = 200_000
 MAX_POINTS = 20_000_000  # candidates x samples of one search
 SAMPLES_PER_PERIOD = 16  # full-equation samples per period of the fastest harmonic
+DECAY_SAMPLES = 401  # full-equation samples of a decay-time fit
+DECAY_WINDOW_S = 600.0  # decay window [s] without a decay requirement (decay an objective)
 STATISTICS = ("quantile", "confident", "optimistic", "worst")  # see :func:`quantiles`
 SEARCH, CONFIRM = 0, 1  # the two independent sample streams spawned from the seed
 
@@ -147,9 +150,8 @@ def _axis(name: str, v: dict) -> np.ndarray:
             raise ParameterError(f"{key}.step", f"gives {k + 1} values; at most 401")
         return lo + v["step"] * np.arange(k + 1)
     ax = np.linspace(lo, hi, v.get("n", 9))
-    scale_ = max(abs(lo), abs(hi))
-    ax = np.round(ax / scale_, 12) * scale_  # 0.3, not 0.29999999999999993
-    return np.where(np.abs(ax) < 1e-12 * scale_, 0.0, ax)
+    ax = np.array([float(f"{x:.12g}") for x in ax])  # 0.3, not 0.29999999999999993
+    return np.where(np.abs(ax) < 1e-12 * max(abs(lo), abs(hi)), 0.0, ax)
 
 
 def _check_axis_range(name: str, ax: np.ndarray) -> None:
@@ -411,9 +413,14 @@ def pointing_error_deg(P: dict, y, boresight) -> np.ndarray:
 
 
 def decay_time(P: dict) -> np.ndarray:
-    """Time constant [s] of the nutation angle under the beam damping, 2 / (c_y q) of the
-    averaged flow (:func:`dualspin.analysis.slowflow.nutation_mode`, q = <alpha'^2>/E_n) at
-    each point's steady spin; inf where the nutation does not decay (c_y q <= 0)."""
+    """Time constant [s] of the nutation angle under the beam damping: -1 / Re(lambda) of
+    the nutation mode of the damped linearised motion about each point's steady spin
+    (:func:`dualspin.analysis.slowflow.linear_matrix` with c_y; the mode is the eigenvalue
+    nearest the undamped nutation frequency of
+    :func:`dualspin.analysis.slowflow.nutation_mode`). The averaged flow's rate c_y q / 2 is
+    its first order in c_y; this holds at any damping ratio (at zeta = 0.2 the first order is
+    13 % short of the full equations, the eigenvalue agrees to 1e-6). inf where the
+    nutation does not decay, NaN where the linearisation has no nutation mode."""
     from dualspin.analysis import slowflow as sf
 
     p = eom.Params(P["A"], P["C"], P["I_r"], P["K_y"], P["Ix"], P["Iy"], P["Iz"], 0.0,
@@ -421,12 +428,16 @@ def decay_time(P: dict) -> np.ndarray:
     y = np.stack([np.broadcast_to(P[k], P["A"].shape) for k in ("wx", "wy", "wz", "ws",
                                                                   "alpha", "alpha_dot")])
     H = np.linalg.norm(eom.angular_momentum(y, p), axis=0)
-    h_a = eom.rotor_momentum(y, p)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        mode = sf.nutation_mode(p, sf.SteadySpin(H, h_a), strict=False)
-        rate = P["c_y"] * mode.q
-        return np.where(rate > 0, 2.0 / np.where(rate > 0, rate, 1.0),
-                        np.where(np.isnan(rate), np.nan, np.inf))
+    spin = sf.SteadySpin(H, eom.rotor_momentum(y, p))
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        nutation = sf.nutation_mode(p, spin, strict=False).frequency
+        G = sf.linear_matrix(p, spin)
+        G = np.where(np.isfinite(G), G, 0.0)
+        lam = np.linalg.eigvals(G)
+        pick = np.argmin(np.abs(np.abs(lam.imag) - nutation[..., None]), axis=-1)
+        sigma = np.take_along_axis(lam.real, pick[..., None], axis=-1)[..., 0]
+        tau = np.where(sigma < 0, -1.0 / np.where(sigma < 0, sigma, -1.0), np.inf)
+    return np.where(np.isfinite(nutation), tau, np.nan)
 
 
 def pointing_peak(bar: dict, ini: dict, variant: str, boresight) -> tuple[np.ndarray, np.ndarray]:
@@ -440,7 +451,7 @@ def pointing_peak(bar: dict, ini: dict, variant: str, boresight) -> tuple[np.nda
 
 
 def evaluate(spec: DesignSpec, P: dict, measures=None) -> dict:
-    """Every measured requirement at every point of P (closed form and averaged flow).
+    """Every measured requirement at every point of P (closed form and damped linearisation).
 
     The closed form is screened in one fused pass (:func:`dualspin.kbm.screen.screen`): its
     mask, the paper's measure and a bound on the pointing error over all time from the
@@ -865,15 +876,17 @@ def confirm_samples(spec: DesignSpec, design: dict[str, float], first: int, last
             out["tau_end"][rows] = win["tau_end"][rows]
             out["dtau"][rows] = tau[:, 1] - tau[:, 0]
             out["valid"][rows] &= okr
-        if "decay_time" in measures:
-            t_end = spec.requirements.get("decay_time", 600.0)
-            t = np.linspace(0.0, t_end, 401)
+        if "decay_time" in measures:  # 3 closed-form time constants, within the limit x 3
+            limit = spec.requirements.get("decay_time", DECAY_WINDOW_S)
+            est = decay_time({k: v[:, None] for k, v in sub.items()})[:, 0]
+            t_end = np.where(np.isfinite(est), np.minimum(3.0 * est, 3.0 * limit), limit)
+            t = np.linspace(0.0, 1.0, DECAY_SAMPLES)[None, :] * t_end[:, None]
             y, st = batch.integrate_batch(params[rows], y0[rows], t, rtol, atol,
                                           return_status=True, threads=threads)
             p = eom.Params(*(sub[k][:, None] for k in ("A", "C", "I_r", "K_y", "Ix", "Iy",
                                                        "Iz")), 0.0, sub["c_y"][:, None])
             en = sf.nutation_energy(np.moveaxis(y, 1, 0), p)
-            tc = np.array([_decay_fit(t, e) for e in en])
+            tc = np.array([_decay_fit(ti, e) for ti, e in zip(t, en, strict=True)])
             out["decay_time"][rows] = np.where(st == batch.SUCCESS, tc, np.nan)
             out["valid"][rows] &= st == batch.SUCCESS
     for r in measures:
@@ -883,9 +896,10 @@ def confirm_samples(spec: DesignSpec, design: dict[str, float], first: int, last
 
 def _decay_fit(t: np.ndarray, en: np.ndarray) -> float:
     """Time constant [s] of the nutation angle from a full-equation E_n(t): -2 / slope of the
-    least-squares line through ln|E_n| while |E_n| > 1e-9 |E_n(0)| (above round-off); inf
+    least-squares line through ln|E_n| while |E_n| > 1e-4 |E_n(0)| (the angle down to 1 %;
+    far below, E_n's second-order terms about the initial steady spin bias the slope); inf
     when it does not fall; NaN with fewer than 20 such samples."""
-    use = np.isfinite(en) & (np.abs(en) > 1e-9 * abs(en[0]))
+    use = np.isfinite(en) & (np.abs(en) > 1e-4 * abs(en[0]))
     if use.sum() < 20:
         return math.nan
     slope = np.polyfit(t[use], np.log(np.abs(en[use])), 1)[0]

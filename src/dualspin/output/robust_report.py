@@ -62,7 +62,7 @@ def markdown(result: dict, figures: dict[str, str] | None = None) -> str:
     out.append(
         f"{result['candidates']} candidates over {names}, "
         f"each evaluated on {st['samples']} tolerance samples with the `{result['variant']}` "
-        f"closed form and the averaged flow. A candidate is feasible when every requirement "
+        f"closed form and the damped linearisation. A candidate is feasible when every requirement "
         f"holds at the {p:g} quantile, stated with confidence {c:g} (order statistic "
         f"{st['ranks']['upper']} of {st['samples']}, distribution-free). "
         f"**{result['feasible']} feasible** under the tolerances, "

@@ -174,8 +174,8 @@ properties:
       decay_time:
         description: >-
           time constant of the nutation angle's decay by the beam damping (energy sink),
-          2 / (c_y q) of the averaged flow (dualspin.analysis.slowflow); a growing or
-          undamped nutation fails
+          -1 / Re(lambda) of the nutation mode of the damped linearised motion
+          (dualspin.analysis.slowflow); a growing or undamped nutation fails
         type: object
         additionalProperties: false
         required: [max_s]
