@@ -231,10 +231,26 @@ def write_table(df: pd.DataFrame, path: str | Path, key: str = "path") -> None:
 
 
 def read_table(path: str | Path) -> pd.DataFrame:
+    """Read a ``.parquet`` or ``.csv`` table.
+
+    Raises
+    ------
+    DualspinError
+        One line naming the file when it is missing, truncated or otherwise not a table of
+        its format (a damaged result: delete it and rerun).
+    """
     import pandas as pd
 
     path = Path(path)
-    return pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
+    try:
+        return pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
+    except FileNotFoundError:
+        raise DualspinError(f"{path}: no such file") from None
+    except Exception as exc:  # noqa: BLE001 (pyarrow, pandas and OS errors alike)
+        reason = " ".join(str(exc).split())[:200] or type(exc).__name__
+        kind = "Parquet" if path.suffix == ".parquet" else "CSV"
+        raise DualspinError(f"{path}: not a readable {kind} table ({reason}): the file is "
+                            "damaged or incomplete; delete it and rerun") from None
 
 
 def _jsonable(obj, where: str, non_finite: dict):

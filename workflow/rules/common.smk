@@ -1,5 +1,6 @@
 # Config validation and helpers shared by all rule files (no rules here).
 import hashlib
+import os
 import sys
 from pathlib import Path
 
@@ -15,6 +16,50 @@ def _stop(message):
     """Bad config or case: one line naming the key and the reason, exit 2, no traceback."""
     print(f"dualspin: error: {message}", file=sys.stderr)
     sys.exit(2)
+
+
+def _dry_run():
+    """Whether the command line asks for a dry run (-n, -np, --dry-run)."""
+    for arg in sys.argv[1:]:
+        if arg in ("--dry-run", "--dryrun") or (
+            arg[:1] == "-" and arg[1:2] != "-" and arg[1:].isalpha() and "n" in arg
+        ):
+            return True
+    return False
+
+
+def _run_lock():
+    """A kernel lock held while this run lives (released even by SIGKILL). Snakemake's own
+    lock files outlive a killed run and then refuse every later run; held by nobody, they
+    are stale and removed. Held by a live run: a second run stops here with one line."""
+    import fcntl
+
+    if not workflow.is_main_process:
+        return None
+    state = Path(".snakemake")
+    state.mkdir(exist_ok=True)
+    locks = sorted((state / "locks").glob("*.lock"))
+    fd = os.open(state / "dualspin-run.lock", os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        if locks and not _dry_run():
+            _stop(
+                f"another run is working in {Path.cwd()} (Snakemake's lock is held): "
+                "wait for it to end; nothing was started"
+            )
+        return None
+    if locks and not _dry_run():
+        for lock in locks:
+            lock.unlink(missing_ok=True)
+        print(
+            "dualspin: note: removed the lock a killed run left behind", file=sys.stderr
+        )
+    return fd
+
+
+_RUN_LOCK = _run_lock()
 
 
 def _config_yaml12():
@@ -145,7 +190,12 @@ wildcard_constraints:
 # The pipeline's stages by output directory (group targets in targets.smk).
 STAGE_DIRS = {
     "audit": ("results/derivation/",),
-    "maps": ("results/sweep/", "results/pointing/", "results/design/", "results/robust/"),
+    "maps": (
+        "results/sweep/",
+        "results/pointing/",
+        "results/design/",
+        "results/robust/",
+    ),
     "validation": ("results/validation/",),
     "figures": ("paper_figures/", "results/figures/"),
     "recordings": ("results/rerun/",),

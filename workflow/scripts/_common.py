@@ -20,9 +20,22 @@ def _configure(snakemake):
     logging.captureWarnings(True)
 
 
+def _one_line(value) -> bool:
+    """A deliberate error of the library (bad input, a damaged file): one line on stderr
+    (the traceback is in the log)."""
+    from dualspin.errors import DualspinError
+
+    if not isinstance(value, DualspinError):
+        return False
+    text = str(value).replace("\n", "\\n")
+    print(f"dualspin: error: {text}", file=sys.stderr, flush=True)
+    return True
+
+
 def _log_uncaught(kind, value, tb):
     logging.getLogger("script").error("script failed", exc_info=(kind, value, tb))
-    sys.__excepthook__(kind, value, tb)
+    if not _one_line(value):
+        sys.__excepthook__(kind, value, tb)
 
 
 _main = sys.modules.get("__main__")
@@ -41,7 +54,9 @@ def script_log(snakemake):
     _configure(snakemake)
     try:
         yield
-    except BaseException:
+    except BaseException as exc:
         logging.getLogger(snakemake.rule).exception("rule %s failed", snakemake.rule)
         sys.excepthook = sys.__excepthook__  # logged once
+        if _one_line(exc):
+            raise SystemExit(1) from None
         raise

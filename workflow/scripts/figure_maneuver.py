@@ -8,6 +8,8 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
+import _common  # noqa: F401 (the rule's log gets the traceback, stderr one line)
+
 from dualspin.io import read_table, write_json
 from dualspin.output.figures import maneuver as fm
 

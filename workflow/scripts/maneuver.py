@@ -8,6 +8,8 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
+import _common  # noqa: F401 (the rule's log gets the traceback, stderr one line)
+
 from dualspin.analysis import maneuver as mv
 from dualspin.io import write_json, write_table, write_text
 from dualspin.model.parameters import load_case

@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from snakemake.iocontainers import snakemake
 
+import _common  # noqa: F401 (the rule's log gets the traceback, stderr one line)
 import numpy as np
 
 from dualspin.io import read_table
