@@ -6,6 +6,7 @@ traceback. A standard stream closed at start is reopened on ``/dev/null``, so th
 output file takes its descriptor, and writing to a closed stdout is an error.
 """
 
+import contextlib
 import errno
 import os
 import signal
@@ -46,6 +47,11 @@ def run() -> int:
         code = interrupted_code(exc)
     for sig in (signal.SIGINT, signal.SIGTERM):  # the outputs are complete: exit undisturbed
         signal.signal(sig, signal.SIG_IGN)
+    if RECEIVED:  # interrupted: everything is cleaned up; skip the interpreter's teardown,
+        for stream in (sys.stdout, sys.stderr):  # which may still act on the signal
+            with contextlib.suppress(Exception):
+                stream.flush()
+        os._exit(code)
     return code
 
 
