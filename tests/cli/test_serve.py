@@ -106,3 +106,41 @@ def test_served_run_interrupted_while_integrating_leaves_nothing(tmp_path, sig):
     assert "Traceback" not in "".join(lines)
     assert lines[-1] == "dualspin: interrupted; no output written\n"
     assert list(tmp_path.iterdir()) == []
+
+
+def test_server_gone_mid_run_is_one_line_and_leaves_nothing(tmp_path):
+    """The Rust side's own log lines are silenced; its error is the command's one line."""
+    import rerun_cli
+
+    binary = Path(rerun_cli.__file__).parent / "rerun"
+    port = _free_port()
+    server = subprocess.Popen([str(binary), "--serve-grpc", "--bind", "127.0.0.1", "--port",
+                               str(port)], env=ENV, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            try:
+                socket.create_connection(("127.0.0.1", port), 0.1).close()
+                break
+            except OSError:
+                time.sleep(0.1)
+        out = tmp_path / "out"
+        out.mkdir()
+        p = subprocess.Popen([sys.executable, "-m", "dualspin", "simulate", str(PAPER),
+                              "--t-end", "600", "--dt", "0.01", "--out", str(out / "run.csv"),
+                              "--no-kbm", "--connect", f"rerun+http://127.0.0.1:{port}/proxy"],
+                             env={k: v for k, v in ENV.items() if k != "RUST_LOG"},
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        while not list(out.glob(".*")) and time.monotonic() < deadline:
+            time.sleep(0.05)  # streaming: the temporary output exists
+        time.sleep(1.0)
+    finally:
+        server.send_signal(signal.SIGTERM)
+        server.wait(timeout=10)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 1, err
+    assert all(line.startswith("dualspin: ") for line in err.splitlines()), err
+    (line,) = [x for x in err.splitlines() if x.startswith("dualspin: error: ")]
+    assert line.startswith("dualspin: error: live recording: "), line
+    assert list(out.iterdir()) == []

@@ -113,6 +113,8 @@ def _interrupted(exc: BaseException) -> int:
 def main(argv=None) -> int:
     """Run one command; return its exit status (0, 1 failed, 2 bad input, 130 interrupted,
     141 stdout closed by its reader, 143 terminated)."""
+    os.environ.setdefault("RUST_LOG", "off")  # Rerun's own log lines: its errors reach
+    # the user as this command's one line
     real_stdout = sys.stdout
     sys.stdout = _Stdout(real_stdout)
     try:
