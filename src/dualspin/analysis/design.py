@@ -462,8 +462,8 @@ def judge(measured: dict[str, np.ndarray]) -> dict:
     """The verdict of a candidate from its stencil measured in each of :data:`CHECKS`.
 
     ``measured``: {check: stencil values}, all at the same points. The resolution of the
-    measurement is what refining it moves: r = the largest |doubled_window - base| and
-    |halved_step - base| over the stencil. Then
+    measurement is what refining it moves: r = the largest ``|doubled_window - base|`` and
+    ``|halved_step - base|`` over the stencil. Then
 
     * ``confirmed``: a minimum inside the stencil in every measurement, by a margin
       (:func:`margin`) above r;

@@ -19,7 +19,7 @@ linearisation of :mod:`dualspin.analysis.slowflow`, all vectorised:
 ``rms_wx``
     the paper's measure, RMS of the Omega_x coefficients of Eq 38.
 ``resonance_margin``
-    min(|gamma - 1|, |3 gamma - 1|), gamma of Eq 14.
+    min(``|gamma - 1|``, ``|3 gamma - 1|``), gamma of Eq 14.
 ``decay_time``
     the nutation angle's time constant -1 / Re(lambda) of the nutation mode of the damped
     linearised motion (:func:`decay_time`; the averaged flow's 2 / (c_y q) is its first
@@ -28,7 +28,7 @@ linearisation of :mod:`dualspin.analysis.slowflow`, all vectorised:
     the tip's mass.
 
 A sample is *masked* when the tip or hub is not realisable (triangle inequalities, Iy < A,
-|k| < 1) or the closed form is singular or near-singular there; a masked sample fails every
+``|k|`` < 1) or the closed form is singular or near-singular there; a masked sample fails every
 requirement. A candidate is *feasible* when each requirement holds at the confidence level p:
 the order statistic that bounds the p-quantile with confidence c (:func:`order_statistics`,
 distribution-free) meets the limit. That needs N >= ln(1 - c) / ln(p) samples
@@ -398,7 +398,7 @@ def barred_points(P: dict, epsilon: float) -> tuple[dict, dict, np.ndarray]:
 
 # -- the closed form's measures -----------------------------------------------------------
 def pointing_error_deg(P: dict, y, boresight) -> np.ndarray:
-    """|angle(b, H) - angle(b, z)| [deg] of states y = (wx, wy, wz, ws, alpha, alpha_dot),
+    """``|angle(b, H) - angle(b, z)|`` [deg] of states y = (wx, wy, wz, ws, alpha, alpha_dot),
     each broadcasting with the parameters of P (H of Eqs 4, 7-9 in platform axes)."""
     wx, wy, wz, ws, a, ad = y
     ex = (...,) + (None,) * (np.ndim(wx) - P["A"].ndim)
@@ -797,7 +797,7 @@ def chosen(result: dict) -> dict[str, dict]:
 def windows(spec: DesignSpec, P: dict) -> dict[str, np.ndarray]:
     """The full-equation pointing window of every point: whole beat periods.
 
-    The beat of the two modes has period T_b = 2 pi / |nu_a - nu_x| (the exact linearised
+    The beat of the two modes has period T_b = 2 pi / ``|nu_a - nu_x|`` (the exact linearised
     rates, :func:`dualspin.kbm.linear_frequencies`); the window is the least whole number of
     beats >= max(``beats`` T_b, ``min_tau``), sampled with SAMPLES_PER_PERIOD samples per
     period of the fastest harmonic of Eqs 38-41, nu_x + 2 nu_a. Returns tau_end, dtau,
@@ -819,7 +819,7 @@ def confirm_samples(spec: DesignSpec, design: dict[str, float], first: int, last
                     batch_size: int = 64) -> dict[str, np.ndarray]:
     """Full-equation measures of samples [first, last) of the confirmation stream for one
     design: per sample ``pointing`` (peak over its window) and ``pointing_resolution``,
-    ``decay_time`` (fit of ln|E_n| over max_s of the requirement), ``rms_wx`` (harmonic fit,
+    ``decay_time`` (fit of ln ``|E_n|`` over max_s of the requirement), ``rms_wx`` (harmonic fit,
     :func:`dualspin.analysis.design.numerical_rms_wx`), and the parameter-only measures.
     """
     from dualspin.analysis import slowflow as sf
@@ -896,9 +896,9 @@ def confirm_samples(spec: DesignSpec, design: dict[str, float], first: int, last
 
 def _decay_fit(t: np.ndarray, en: np.ndarray) -> float:
     """Time constant [s] of the nutation angle from a full-equation E_n(t): -2 / slope of the
-    least-squares line through ln|E_n| while |E_n| > 1e-4 |E_n(0)| (the angle down to 1 %;
-    far below, E_n's second-order terms about the initial steady spin bias the slope); inf
-    when it does not fall; NaN with fewer than 20 such samples."""
+    least-squares line through ln ``|E_n|`` while ``|E_n|`` > 1e-4 ``|E_n(0)|`` (the angle
+    down to 1 %; far below, E_n's second-order terms about the initial steady spin bias the
+    slope); inf when it does not fall; NaN with fewer than 20 such samples."""
     use = np.isfinite(en) & (np.abs(en) > 1e-4 * abs(en[0]))
     if use.sum() < 20:
         return math.nan

@@ -3,7 +3,7 @@
 For every point (barred parameters and initial state, Eq 14) one compiled loop computes the
 KBM coefficients (:func:`dualspin.kbm.kernel.coefficients`), then from the amplitudes alone
 an upper bound on the nutation angle theta = angle(z, H) over all time, which also bounds the
-pointing error |delta| of every boresight (:mod:`dualspin.analysis.pointing`), and the
+pointing error ``|delta|`` of every boresight (:mod:`dualspin.analysis.pointing`), and the
 paper's perturbation measure rms_wx. No time grid and no array temporaries: the bound is
 :func:`dualspin.analysis.envelope.harmonic_bound` computed from the coefficients instead of
 from a Fourier transform of the sampled solution, equal to it to round-off.
@@ -14,11 +14,11 @@ c = cos alpha (barred inertias),
     H = ((1 - D s^2) wx - D s c wz,  wy + Iy alpha',  1/eps + (C + D s^2) wz - D s c wx).
 
 The complex transverse part Z = wx + i (wy + Iy alpha') is a sum of harmonics
-exp(i (m xi + n psi)) of the two phases (Eqs 27-41): |Z| <= the sum of the magnitudes of its
-complex amplitudes. Likewise |wx| <= Wx, |alpha| <= Al (sums of the real harmonics'
+exp(i (m xi + n psi)) of the two phases (Eqs 27-41): ``|Z|`` <= the sum of the magnitudes of its
+complex amplitudes. Likewise ``|wx|`` <= Wx, ``|alpha|`` <= Al (sums of the real harmonics'
 amplitudes), wz lies within its mean +- the rest of its amplitudes Wz; with S = min(1, Al),
-the alpha-dependent terms add at most |D| (S^2 Wx + S Wz) to |H_t| and take at most
-|D| (S^2 Wz + S Wx) from H_z, so theta <= atan2(|H_t| bound, H_z lower bound), and pi where
+the alpha-dependent terms add at most ``|D|`` (S^2 Wx + S Wz) to ``|H_t|`` and take at most
+``|D|`` (S^2 Wz + S Wx) from H_z, so theta <= atan2(``|H_t|`` bound, H_z lower bound), and pi where
 that lower bound is not positive.
 """
 
@@ -65,8 +65,8 @@ def _njit(f):
 
 @_njit
 def _pair(xc, xs, yc, ys):
-    """|amplitude at +theta| + |amplitude at -theta| of Z = (xc + i yc) cos theta +
-    (xs + i ys) sin theta: (|P - iQ| + |P + iQ|) / 2, P = xc + i yc, Q = xs + i ys."""
+    """``|amplitude at +theta|`` + ``|amplitude at -theta|`` of Z = (xc + i yc) cos theta +
+    (xs + i ys) sin theta: (``|P - iQ|`` + ``|P + iQ|``) / 2, P = xc + i yc, Q = xs + i ys."""
     u, v, w, z = xc + ys, yc - xs, xc - ys, yc + xs
     return 0.5 * (math.sqrt(u * u + v * v) + math.sqrt(w * w + z * z))
 
