@@ -955,6 +955,28 @@ def judge(spec: DesignSpec, design: dict, full: dict[str, np.ndarray]) -> dict:
             "worst_sample": worst}
 
 
+def deciding_requirement(spec: DesignSpec, result: dict) -> str | None:
+    """The limited requirement that decides the confirmation: the one whose full-equation
+    confident bound has the least relative slack to its limit over the confirmed designs
+    (a refuted one first). None without a limited requirement or a confirmation."""
+    conf = result.get("confirmation") or {}
+    refuted = [c["requirement"] for c in conf.values()
+               if c.get("verdict") == Verdict.REFUTED and c.get("requirement") in
+               spec.requirements]
+    if refuted:
+        return refuted[0]
+    best, name = math.inf, None
+    for r, limit in spec.requirements.items():
+        for c in conf.values():
+            q = c["full_equations"].get(r, {}).get("confident")
+            if q is None or not math.isfinite(q) or limit == 0:
+                continue
+            slack = (limit - q if REQUIREMENTS[r][0] == "max" else q - limit) / abs(limit)
+            if slack < best:
+                best, name = slack, r
+    return name
+
+
 def sample_case(spec: DesignSpec, design: dict[str, float], sample: int) -> Case:
     """The craft of one confirmation sample of a design, as a case (for its recording)."""
     draws = {k: v[sample:sample + 1] for k, v in draw(spec, spec.confirm_samples,

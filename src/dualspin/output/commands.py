@@ -211,7 +211,7 @@ def robust_finish(spec, result: dict, table, samples, paths: dict, integrator: I
                                             paths["region_png"]),
         "pareto": figures_design.fig_pareto(result, paths["pareto_pdf"], paths["pareto_png"]),
     }
-    hist_col = "pointing" if "pointing" in spec.measured else spec.measured[0]
+    hist_col = robust.deciding_requirement(spec, result) or spec.measured[0]
     result["figures"]["histogram"] = figures_design.fig_histograms(
         samples if len(samples) else pd.DataFrame({"design": [], hist_col: []}), closed_df,
         spec.requirements.get(hist_col), paths["hist_pdf"], paths["hist_png"], hist_col)

@@ -116,10 +116,12 @@ def fig_histograms(samples: pd.DataFrame, closed: pd.DataFrame, limit: float | N
         both = np.concatenate([full[np.isfinite(full)], cf[np.isfinite(cf)]])
         if both.size == 0:
             continue
-        bins = np.linspace(both.min(), both.max() if both.max() > both.min() else
-                           both.min() + 1e-9, 31)
-        ax.hist(cf[np.isfinite(cf)], bins=bins, histtype="step", color="C1",
-                label="closed form")
+        lo, hi = both.min(), both.max()
+        if limit is not None:  # the requirement line inside the axes
+            lo, hi = min(lo, limit), max(hi, limit)
+        bins = np.linspace(lo, hi if hi > lo else lo + 1e-9, 31)
+        ax.hist(cf[np.isfinite(cf)], bins=bins, histtype="step", color="C1", ls="--",
+                lw=1.4, label="closed form", zorder=3)  # dashed: visible where they coincide
         ax.hist(full[np.isfinite(full)], bins=bins, histtype="step", color="C0",
                 label="full equations")
         if limit is not None:
