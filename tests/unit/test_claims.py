@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from dualspin.analysis import curves, validation
 from dualspin.output import badges, report
 from dualspin.output import claims as C
 from dualspin.verdict import CLAIM_VERDICTS, Verdict
@@ -148,9 +149,11 @@ def verdict(key: str, res: dict) -> Verdict:
 
 # -- nothing typed in ---------------------------------------------------------------------
 def test_claims_code_has_no_verdict_status_or_number_literals():
-    tree = ast.parse(Path(C.__file__).read_text())
     words = {str(v) for v in Verdict}
-    for node in ast.walk(tree):
+    files = sorted(Path(C.__file__).parent.glob("*.py"))
+    assert len(files) > 5  # the package's modules, not only its __init__
+    nodes = [n for f in files for n in ast.walk(ast.parse(f.read_text()))]
+    for node in nodes:
         if isinstance(node, ast.Constant) and isinstance(node.value, str):
             assert node.value.strip().lower() not in words, f"literal {node.value!r}"
         if isinstance(node, ast.Constant) and type(node.value) in (int, float):
@@ -245,10 +248,10 @@ def test_ridge_next_to_masked_resonance_counts():
     gamma = 1.5 - k2
     rms = 1 / np.abs(gamma**2 - 1 + 1e-9)
     valid = np.abs(gamma - 1) > 0.15  # points near the singularity masked
-    r = C.ridge_at_resonance(k2, gamma, rms, valid)
+    r = curves.ridge_at_resonance(k2, gamma, rms, valid)
     assert r["at_crossing"] and r["crossings"] == [pytest.approx(0.5)]
     rms[0] = 1e12
-    assert not C.ridge_at_resonance(k2, gamma, rms, valid)["at_crossing"]
+    assert not curves.ridge_at_resonance(k2, gamma, rms, valid)["at_crossing"]
 
 
 @pytest.mark.parametrize("variable", ["wx_bar", "wy_bar", "alpha_bar"])
@@ -277,7 +280,7 @@ def test_fig7_negative_excess_differs():
 
 def test_fig7_tolerance_from_sampling():
     y = np.cos(np.arange(0, 20, 0.5))
-    err = C.sampled_extremum_error(y)
+    err = validation.sampled_extremum_error(y)
     assert err == pytest.approx(2 * 0.5**2 / 8, rel=0.05)  # |y''| h^2 / 8 per extremum, two
 
 

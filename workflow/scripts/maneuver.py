@@ -13,7 +13,7 @@ import _common  # noqa: F401 (the rule's log gets the traceback, stderr one line
 from dualspin.analysis import maneuver as mv
 from dualspin.io import write_json, write_table, write_text
 from dualspin.model.parameters import load_case
-from dualspin.output.report_maneuver import render
+from dualspin.output import report_maneuver
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 cfg, out, rule = snakemake.params.maneuver, snakemake.output, snakemake.rule
@@ -42,11 +42,14 @@ elif rule == "maneuver_resonance":
     write_table(series, out.series)
     write_json(rows, out.rows)
 elif rule == "maneuver_claims":
-    found = mv.claims(*(json.loads(open(p).read()) for p in (snakemake.input.spin_up,
-                                               snakemake.input.energy_sink,
-                                               snakemake.input.resonance)))
-    write_json(found, out.claims)
-    write_text(render(found, figure_dir="../figures"), out.markdown)
+    inp = snakemake.input
+    rows = report_maneuver.evaluate({
+        name: json.loads(open(path).read())
+        for name, path in (("maneuver_spin_up", inp.spin_up),
+                           ("maneuver_energy_sink", inp.energy_sink),
+                           ("maneuver_resonance", inp.resonance))})
+    write_json(report_maneuver.records(rows), out.claims)
+    write_text(report_maneuver.render(rows, figure_dir="../figures"), out.markdown)
 else:
     raise ValueError(f"no maneuver study for rule {rule!r}")
 logging.info("%s done", rule)

@@ -56,3 +56,26 @@ def bracketing_samples(x: np.ndarray, crossing: float) -> tuple[int, int]:
     if j < len(x) and x[j] == crossing:
         return j, j
     return max(j - 1, 0), min(j, len(x) - 1)
+
+
+def ridge_at_resonance(k2, gamma, rms, valid) -> dict:
+    """Where rms(k2) peaks and whether that is at a gamma = 1 crossing.
+
+    The peak is at the resonance if no valid sample lies strictly between the largest valid
+    rms sample and a crossing of gamma = 1 (so masked points around the singularity and the
+    sample spacing are both allowed for).
+    """
+    order = np.argsort(k2)
+    k2, gamma, rms, valid = (np.asarray(a)[order] for a in (k2, gamma, rms, valid))
+    crossings = level_crossings(k2, gamma, 1.0)
+    good = valid & np.isfinite(rms)
+    if not good.any():
+        return {"crossings": crossings, "peak": None, "at_crossing": False}
+    j = int(np.flatnonzero(good)[np.argmax(rms[good])])
+    peak = {"k2": float(k2[j]), "gamma": float(gamma[j]), "rms": float(rms[j])}
+    at = False
+    for x in crossings:
+        lo, hi = sorted((k2[j], x))
+        between = good & (k2 > lo) & (k2 < hi)
+        at = at or not between.any()
+    return {"crossings": crossings, "peak": peak, "at_crossing": at}

@@ -395,7 +395,7 @@ def verdict_resonance(rows: list[dict]) -> dict:
             "max_flexible_vs_rigid_nutation_difference": flex}
 
 
-# -- the energy-momentum diagram and the claims -------------------------------------------
+# -- the energy-momentum diagram -------------------------------------------------------
 def steady_spin_curves(case: Case, h_a) -> pd.DataFrame:
     """Energies of the locked-tip gyrostat's steady spins at the case's |H| against h_a:
     H along +z (E_0), along -z, and the oblique family H_z = A h_a / (A - C) where
@@ -409,34 +409,3 @@ def steady_spin_curves(case: Case, h_a) -> pd.DataFrame:
     oblique = (H**2 - hz**2) / (2 * p.A) + (hz - h_a) ** 2 / (2 * p.C) + h_a**2 / (2 * p.I_r)
     return pd.DataFrame({"h_a": h_a, "E_plus": plus, "E_minus": minus,
                          "E_oblique": np.where(np.abs(hz) < H, oblique, np.nan)})
-
-
-def claims(spin_rows: list[dict], sink_rows: list[dict], passage_rows: list[dict]) -> list[dict]:
-    """The four maneuver claims with their computed verdicts and the numbers behind them."""
-    a = verdict_flexible_vs_rigid(spin_rows)
-    b = verdict_averaged_vs_full(spin_rows)
-    c = verdict_energy_sink(sink_rows)
-    d = verdict_resonance(passage_rows)
-    return [
-        {"id": "spinup_flexible_vs_rigid",
-         "claim": STATEMENTS["spinup_flexible_vs_rigid"], **a,
-         "numbers": [{k: r[k] for k in ("torque", "theta_full", "theta_rigid", "theta_slow")}
-                     for r in spin_rows],
-         "window": spin_rows[0].get("window")},
-        {"id": "averaged_vs_full",
-         "claim": STATEMENTS["averaged_vs_full"], **b,
-         "numbers": [{k: r[k] for k in ("torque", "energy_error", "theta_error")}
-                     for r in spin_rows]},
-        {"id": "energy_sink",
-         "claim": STATEMENTS["energy_sink"], **c,
-         "numbers": [{k: r[k] for k in ("craft", "zeta", "time_constant_slow",
-                                         "time_constant_full", "grows_full")}
-                     for r in sink_rows]},
-        {"id": "resonance_passage",
-         "claim": STATEMENTS["resonance_passage"], **d,
-         "numbers": [{k: r[k] for k in ("torque", "sweep_rate", "nutation_share",
-                                         "landau_zener_share", "theta_full", "theta_rigid",
-                                         "free_torsion_amplitude")}
-                     for r in passage_rows],
-         "window": passage_rows[0].get("window")},
-    ]

@@ -382,3 +382,24 @@ def random_cases(
             "base", f"only {len(out)} of {max_draws} random tips give a valid spacecraft, {n} asked"
         )
     return out
+
+
+def nearest_minimum(minimum: dict, shape: str, variant: str) -> dict | None:
+    """The local minimum of a cut's minima table nearest the paper's k2.
+
+    Parameters
+    ----------
+    minimum : dict
+        The minima table (``results/sweep/minimum.json``: ``paper.k2`` and ``minima``, each
+        with ``shape``, ``variant`` and ``k2``).
+    shape, variant : str
+        Tip shape model and KBM variant of the minima looked at.
+
+    Returns
+    -------
+    dict or None
+        That minimum's record; None when the cut has none for this shape and variant.
+    """
+    ms = [m for m in minimum["minima"] if m["shape"] == shape and m["variant"] == variant]
+    target = minimum["paper"]["k2"]
+    return min(ms, key=lambda m: abs(m["k2"] - target)) if ms else None

@@ -503,3 +503,24 @@ def trust_summary(num_df: pd.DataFrame, shape_model: str, trust: float = DEFAULT
             "err_at_paper": float(10 ** lg[ik]),
         }
     return out
+
+
+def sampled_extremum_error(y) -> float:
+    """Bound on how far the two extrema of a sampled curve fall inside the curve's own.
+
+    Each sampled extremum lies within ``|y''| h**2 / 8`` of the true one; with ``y'' h**2``
+    taken as the largest second difference of the samples, both extrema together (a
+    peak-to-peak) are off by at most a quarter of it.
+
+    Parameters
+    ----------
+    y : array_like
+        Samples on a uniform grid.
+
+    Returns
+    -------
+    float
+        The bound, in the units of ``y``.
+    """
+    y = np.asarray(y, dtype=float)
+    return float(np.max(np.abs(np.diff(y, 2)))) / (2 * 2)

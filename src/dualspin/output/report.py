@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from dualspin.analysis.sweep import nearest_minimum
 from dualspin.audit import formulas
 from dualspin.errors import missing_extra
 from dualspin.io import read_table
@@ -212,7 +213,8 @@ def environment() -> jinja2.Environment:
     env = jinja2.Environment(loader=TEMPLATES, undefined=jinja2.StrictUndefined,
                              keep_trailing_newline=True, autoescape=False)
     env.filters |= {"num": num, "fix": fix, "pct": pct, "signed_pct": signed_pct,
-                    "table": md_table, "cell": prose, "slug": formulas.github_slug}
+                    "table": md_table, "cell": prose, "slug": formulas.github_slug,
+                    "badge": badges.markdown}
     return env
 
 
@@ -298,7 +300,7 @@ def context(results: Mapping, rows: list[Row], paths: Mapping) -> dict:
         "ref_model": by["eq63"].outcome.values["ref"],
         "anchored_gamma": ([float(anchored.gamma.min()), float(anchored.gamma.max())]
                            if len(anchored) else None),
-        "anchored_min": C.nearest_minimum(results["minimum"], "eq63_anchored", "printed"),
+        "anchored_min": nearest_minimum(results["minimum"], "eq63_anchored", "printed"),
         "gamma": gamma,
         "torsion_period": 2 * math.pi / gamma,
         "precession_period": 2 * math.pi / precession,
