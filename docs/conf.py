@@ -180,6 +180,10 @@ def _results() -> None:
     _write("report_links.md", text + "\n")
 
 
+# autosummary rewrites its pages on every build but never removes one whose object is gone
+# (a renamed function, a module split into a package): start from none, so a stale page can
+# neither fail the -W build nor stay in the site.
+shutil.rmtree(DOCS / "reference" / "generated", ignore_errors=True)
 _write("config.md", _config_reference())
 _write("performance.md", _performance_table())
 _write("snakemake.md", _snakemake_table())
