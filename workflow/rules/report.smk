@@ -108,5 +108,4 @@ ALL_OUTPUTS += [
     "results/report.md",
     "results/report.html",
     "results/claims.json",
-    *expand("results/figures/fig_claims.{ext}", ext=("pdf", "png", "json")),
-]
+]  # the glance figure (rule fig_claims) is the report's input, not a figures-stage output
