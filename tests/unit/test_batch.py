@@ -48,7 +48,8 @@ def batch(cases):
 
 
 def test_agrees_with_solve_ivp_dop853(cases, batch):
-    """Same method, tableau and controller: the same steps and the same numbers.
+    """Same method, tableau (scipy.integrate.DOP853's public A, B, E3, E5, D, A_EXTRA) and
+    controller: the same steps and the same numbers.
 
     Equal step sequences are checked through nfev (scipy counts them the same way). The
     values then differ only by round-off in the order of summation, ~ n_steps * eps

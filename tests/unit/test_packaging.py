@@ -1,5 +1,5 @@
 """Packaging: the core install is light, extras fail with a one-line hint, the locks cover
-pyproject, the copied DOP853 tableau equals scipy's, one version source."""
+pyproject, one version source."""
 
 import json
 import os
@@ -9,7 +9,6 @@ import sys
 import tomllib
 from pathlib import Path
 
-import numpy as np
 import pytest
 import yaml
 
@@ -161,17 +160,6 @@ def test_docs_name_the_lock_command():
     for lock in LOCKS:
         command = lock.read_text().split("\n", 3)[1].lstrip("# ").strip()
         assert command in page, f"docs/install.md lacks the command that makes {lock.name}"
-
-
-def test_tableau_equals_scipys():
-    from scipy.integrate._ivp import dop853_coefficients as theirs
-
-    from dualspin.model import dop853_tableau as ours
-
-    names = [n for n in dir(theirs) if n.isupper()]
-    assert names == [n for n in dir(ours) if n.isupper()]
-    for n in names:
-        np.testing.assert_array_equal(getattr(ours, n), getattr(theirs, n), err_msg=n)
 
 
 def test_one_version_source():

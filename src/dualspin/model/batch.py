@@ -1,8 +1,9 @@
 """Many full-equation trajectories at once: a compiled DOP853 over a batch of cases.
 
 The integrator is scipy's ``DOP853`` (Dormand-Prince 8(5,3), Hairer-Norsett-Wanner II.4)
-re-implemented step for step in Numba: the same tableau (copied from scipy into
-:mod:`.dop853_tableau`), the same initial-step rule, the same error norm (the 5th/3rd-order
+re-implemented step for step in Numba: the same tableau (the public attributes ``A``, ``B``,
+``C``, ``E3``, ``E5``, ``D``, ``A_EXTRA``, ``C_EXTRA`` of ``scipy.integrate.DOP853``), the
+same initial-step rule, the same error norm (the 5th/3rd-order
 blend of ``DOP853._estimate_error_norm``), the same step controller (safety 0.9, factors in
 [0.2, 10], exponent -1/8, no growth right after a rejection) and the same 7th-order dense
 output for the requested times. So "same accuracy as ``solve_ivp(..., method="DOP853")``" is
@@ -28,9 +29,9 @@ from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
+from scipy.integrate import DOP853
 
 from dualspin.errors import DualspinError, ParameterError, is_integer, is_number, missing_extra
-from dualspin.model import dop853_tableau as _dop
 from dualspin.model import eom
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import omega_z_prime
@@ -52,14 +53,22 @@ STATUS = {
     MAX_STEPS: "step budget (max_steps) exhausted",
 }
 
-# scipy's DOP853 tableau and controller constants (scipy.integrate._ivp.rk). The stage times
-# C do not enter: the equations are autonomous.
-_NS = _dop.N_STAGES  # 12 stages; row 12 of K holds f(t + h, y_new)
-_A = np.ascontiguousarray(_dop.A)
-_B = np.ascontiguousarray(_dop.B)
-_E3 = np.ascontiguousarray(_dop.E3)
-_E5 = np.ascontiguousarray(_dop.E5)
-_D = np.ascontiguousarray(_dop.D)
+# scipy's DOP853 tableau (public class attributes) and controller constants
+# (scipy.integrate._ivp.rk). The stage times C and C_EXTRA do not enter: the equations are
+# autonomous. _A is the extended tableau: rows 0-11 the stages (DOP853.A), row 12 the
+# solution weights (DOP853.B, the stage f(t + h, y_new)), rows 13-15 the three extra stages of
+# the dense output (DOP853.A_EXTRA).
+_NS = DOP853.n_stages  # 12 stages; row 12 of K holds f(t + h, y_new)
+_N_EXTRA = DOP853.A_EXTRA.shape[0]
+_A = np.zeros((_NS + 1 + _N_EXTRA, _NS + 1 + _N_EXTRA))
+_A[:_NS, :_NS] = DOP853.A
+_A[_NS, :_NS] = DOP853.B
+_A[_NS + 1 :] = DOP853.A_EXTRA
+_B = np.ascontiguousarray(DOP853.B)
+_E3 = np.ascontiguousarray(DOP853.E3)
+_E5 = np.ascontiguousarray(DOP853.E5)
+_D = np.ascontiguousarray(DOP853.D)
+_INTERPOLATOR_POWER = 3 + _D.shape[0]  # 7: the dense output's polynomial order
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
 _ERROR_EXPONENT = -1.0 / 8.0  # -1 / (error estimator order 7 + 1)
 _EPS = float(np.finfo(float).eps)
@@ -203,7 +212,7 @@ def _one(p, y0, t, rtol, atol, max_steps, out):
     """
     m = t.shape[0]
     K = np.empty((_A.shape[0], N_STATE))
-    F = np.empty((_dop.INTERPOLATOR_POWER, N_STATE))
+    F = np.empty((_INTERPOLATOR_POWER, N_STATE))
     y = y0.copy()
     y_new = np.empty(N_STATE)
     w1 = np.empty(N_STATE)
