@@ -1,17 +1,92 @@
-# Only used with `snakemake --sdm conda` (ignored in the default local run, which uses the
-# pinned virtual environment of bootstrap.py). Versions follow requirements.lock.
+# Generated from requirements.lock by workflow/envs/generate.py; do not edit.
+# Only used with `snakemake --sdm conda` (ignored in the default local run, which uses
+# the pinned virtual environment of bootstrap.py).
 channels: [conda-forge, nodefaults]
 dependencies:
   - python=3.11
-  - numpy=2.4.6
-  - scipy=1.17.1
-  - pandas=3.0.3
-  - pyarrow=26.0.1
-  - matplotlib-base=3.10.9
-  - sympy=1.14.0
-  - numba=0.68.1
-  - pyyaml
   - pip
   - pip:
+      - annotated-types==0.8.0
+      - argparse-dataclass==2.0.0
+      - attrs==26.1.0
+      - bokeh==3.9.0
+      - bsk==2.12.1
+      - certifi==2026.10.19.post1
+      - charset-normalizer==3.5.3
+      - colorama==0.4.6
+      - conda-inject==1.3.2
+      - configargparse==1.10.2
+      - connection-pool==0.0.3
+      - contourpy==1.3.3
+      - cycler==0.12.1
+      - docutils==0.22.4
+      - dpath==2.2.0
+      - fastjsonschema==2.22.3
+      - fonttools==4.69.1
+      - gitdb==4.0.12
+      - gitpython==3.2.1
+      - greenlet==3.5.6
+      - humanfriendly==10.1
+      - idna==3.22
+      - immutables==0.21
+      - jinja2==3.1.6
+      - jsonschema==4.26.0
+      - jsonschema-specifications==2025.9.1
+      - jupyter-core==5.9.1
+      - kiwisolver==1.5.1
+      - llvmlite==0.50.0
+      - markdown==3.11.4
+      - markupsafe==3.0.4
+      - matplotlib==3.10.9
+      - mpmath==1.3.0
+      - narwhals==2.31.0
+      - nbformat==5.11.1
+      - numba==0.68.1
+      - numpy==2.4.6
+      - packaging==25.0
+      - pandas==3.0.3
+      - pillow==12.2.0
+      - platformdirs==4.14.10
+      - pooch==1.9.0
+      - protobuf==7.35.0
+      - psutil==7.2.2
+      - pulp==3.3.2
+      - pyarrow==26.0.1
+      - pydantic==2.14.4
+      - pydantic-core==2.50.5
+      - pygments==2.21.0
+      - pyparsing==3.3.3
+      - python-dateutil==4.0.0
+      - pyyaml==6.0.4
+      - referencing==0.37.0
+      - requests==2.34.2
       - rerun-sdk==0.41.0
+      - rpds-py==2026.9.1
+      - scipy==1.17.1
+      - sgp4==2.25
+      - smart-open==7.7.1
+      - smmap==5.0.3
+      - snakemake==9.27.1
+      - snakemake-interface-common==1.23.0
+      - snakemake-interface-executor-plugins==9.4.0
+      - snakemake-interface-logger-plugins==2.1.0
+      - snakemake-interface-report-plugins==1.3.0
+      - snakemake-interface-scheduler-plugins==2.0.2
+      - snakemake-interface-storage-plugins==4.4.1
+      - sqlalchemy==2.0.59
+      - sqlmodel==0.0.37
+      - sympy==1.14.0
+      - tabulate==0.10.0
+      - tenacity==9.2.1
+      - throttler==1.2.3
+      - tornado==6.6.2
+      - tqdm==4.67.3
+      - traitlets==5.16.1
+      - typing-extensions==4.16.0
+      - typing-inspection==0.4.5
+      - tzdata==2026.6
+      - urllib3==2.8.0
+      - wrapt==2.5.2
+      - xyzservices==2026.9.1
+      - yte==1.9.4
       - -e ../..
