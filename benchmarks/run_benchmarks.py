@@ -429,9 +429,9 @@ def kbm_loop_compile(bar, ini, variant: str) -> dict:
     from dualspin.kbm import kernel
 
     loop = numba.njit(error_model="numpy", nogil=True)(
-        kernel._loop_for(kbm.VARIANTS.index(variant)))
+        kernel.loop_for(kbm.VARIANTS.index(variant)))
     t0 = time.perf_counter()
-    kernel._run(loop, bar, ini, variant, kbm.MAX_FIRST_ORDER)
+    kernel.run_loop(loop, bar, ini, variant, kbm.MAX_FIRST_ORDER)
     compile_s = time.perf_counter() - t0
     ir = loop.inspect_llvm(loop.signatures[0])
     widths = [int(w) for w in re.findall(r"<(\d+) x double>", ir)]

@@ -140,9 +140,24 @@ def test_first_order_frequency_shifts():
 
 # -- numeric library vs symbolic ----------------------------------------------------------
 def test_generated_module_is_regenerated_byte_for_byte():
+    """A difference names the sympy versions when the installed one is not the header's."""
     from dualspin.audit import kbm_codegen
 
-    assert kbm_codegen.generate() == kbm_codegen.TARGET.read_text(encoding="utf-8")
+    committed = kbm_codegen.TARGET.read_text(encoding="utf-8")
+    assert kbm_codegen.generate() == committed, kbm_codegen.version_note(committed)
+
+
+def test_generated_header_names_the_sympy_version():
+    import sympy
+
+    from dualspin.audit import kbm_codegen
+
+    text = kbm_codegen.HEADER.format(sympy=sympy.__version__)  # the header generate() writes
+    assert kbm_codegen.sympy_version_of(text) == sympy.__version__
+    assert kbm_codegen.version_note(text) == ""
+    other = text.replace(f"sympy {sympy.__version__}:", "sympy 0.0.1:", 1)
+    note = kbm_codegen.version_note(other)
+    assert "sympy 0.0.1" in note and f"installed sympy is {sympy.__version__}" in note
 
 
 def test_library_runs_without_sympy_and_numba():
@@ -213,9 +228,9 @@ def test_compiled_map_loop_is_vectorised(variant):
     numba = pytest.importorskip("numba")
     from dualspin.kbm import kernel
 
-    loop = numba.njit(error_model="numpy")(kernel._loop_for(kbm.VARIANTS.index(variant)))
+    loop = numba.njit(error_model="numpy")(kernel.loop_for(kbm.VARIANTS.index(variant)))
     bar, ini = _kernel_inputs()
-    kernel._run(loop, bar, {k: v[0] for k, v in ini.items()}, variant, kbm.MAX_FIRST_ORDER)
+    kernel.run_loop(loop, bar, {k: v[0] for k, v in ini.items()}, variant, kbm.MAX_FIRST_ORDER)
     ir = loop.inspect_llvm(loop.signatures[0])
     assert re.search(r"<[2-9] x double>", ir), "the map loop compiles to scalar code only"
 

@@ -161,9 +161,26 @@ def _point(variant, Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order)
             math.sqrt(s_a / 3.0), flags)
 
 
-def _loop_for(variant):
-    """The loop over the points for one variant (a constant of the closure, so that LLVM
-    removes the other variants' branches)."""
+def loop_for(variant: int):
+    """The uncompiled loop over the points of one variant, for numba to compile.
+
+    The variant is a constant of the closure, so that LLVM removes the other variants'
+    branches. :func:`map_rms` compiles it once per variant with the disk cache; compile it
+    yourself (``numba.njit(error_model="numpy")(loop_for(v))``) to time the compilation or
+    inspect the code, and call the result through :func:`run_loop`.
+
+    Parameters
+    ----------
+    variant : int
+        Index of the variant in :data:`dualspin.kbm.VARIANTS`.
+
+    Returns
+    -------
+    callable
+        ``loop(Ix, Iy, Iz, C, gamma, eps, wx, wy, wz, alpha, alpha_p, max_first_order,
+        rms_wx, rms_wy, rms_wz, rms_alpha, flags)``: each input a 1-d array over the points or
+        a scalar (the same at every point); fills the five output arrays in place.
+    """
 
     def loop(Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order,
              rms_wx, rms_wy, rms_wz, rms_alpha, flags):
@@ -184,7 +201,7 @@ def _kernel(variant: int):
     of scalar inputs), cached on disk by numba."""
     if variant not in _compiled:
         _compiled[variant] = numba.njit(error_model="numpy", nogil=True, cache=True)(
-            _loop_for(variant))
+            loop_for(variant))
     return _compiled[variant]
 
 
@@ -240,11 +257,34 @@ def map_rms(bar, init, variant: str = "derived", max_first_order: float | None =
     if not compiled:
         sol = solve(bar, init, variant, max_first_order)
         return {k: np.asarray(v) for k, v in sol.rms().items()}, np.asarray(sol.flags)
-    return _run(_kernel(VARIANTS.index(variant)), bar, init, variant, max_first_order)
+    return run_loop(_kernel(VARIANTS.index(variant)), bar, init, variant, max_first_order)
 
 
-def _run(loop, bar, init, variant, max_first_order):
-    """Checked inputs through a compiled loop of :func:`_loop_for`: (rms dict, flags)."""
+def run_loop(loop, bar, init, variant: str, max_first_order: float | None):
+    """Checked inputs through a compiled loop of :func:`loop_for`, as :func:`map_rms` runs it.
+
+    Inputs of size 1 are passed as scalars, the others broadcast to one shape and flattened.
+
+    Parameters
+    ----------
+    loop : callable
+        ``loop_for(VARIANTS.index(variant))`` compiled by numba.
+    bar, init, variant, max_first_order
+        As in :func:`map_rms` (barred parameters and initial state of Eq 14).
+
+    Returns
+    -------
+    rms : dict of ndarray
+        ``rms_wx``, ``rms_wy``, ``rms_wz``, ``rms_alpha`` (barred, dimensionless), of the
+        broadcast parameter shape; NaN where flagged.
+    flags : ndarray of uint8
+        Bits of :data:`dualspin.kbm.REASONS`.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown variant or bad inputs.
+    """
     p, s, shape = check_inputs(bar, init, variant, max_first_order)
     n = math.prod(shape)
     # an input of size 1 is the same at every point: passed as a scalar, not broadcast
