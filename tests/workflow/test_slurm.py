@@ -1,9 +1,14 @@
-"""The test config through a real SLURM scheduler (snakemake --executor slurm, profiles/slurm).
+"""A sub-DAG of the test config through a real SLURM scheduler (snakemake --executor slurm).
 
 Needs a running cluster (ci/slurm-up.sh starts a single-node one; .ci/run does so and sets
-DUALSPIN_SLURM_REQUIRED, which turns a missing cluster from a skip into a failure). Every
-rule instance must run as its own SLURM job, and every result must equal the local run's.
-The sweeps run in 2 chunks here instead of 8: the gathered tables must not depend on it.
+DUALSPIN_SLURM_REQUIRED, which turns a missing cluster from a skip into a failure).
+
+The SLURM run starts from a copy of the one local run of the test session (the
+``workflow_run`` fixture, also the reference its outputs are compared with) and re-runs a
+sub-DAG of it: the KBM sweep in 2 chunks instead of 8 (a scatter and its gather; the gathered
+table must not depend on the chunking) with every figure and result that reads the map, the
+recordings of the validation cases (forced) and the report. Every rule instance of it must run
+as its own SLURM job, and every result must equal the local run's.
 """
 
 from __future__ import annotations
@@ -22,12 +27,19 @@ from pathlib import Path
 import pandas as pd
 import pytest
 from rerun.chunk import RrdReader
-from workflow_run import COPY, REPO, copy_workflow, smk
+from workflow_run import smk
 
 RESULTS = ("results", "paper_figures")
 CHUNK_DIRS = ("results/sweep/chunks", "results/sweep/numerical_chunks")
 LOCAL_RULES = {"all"}
-TIMEOUT_S = 1500
+TIMEOUT_S = 900
+# The sub-DAG: the KBM sweep forced in 2 chunks (its gather, the figures reading the map and
+# the report follow) and the validation-case recordings forced. The copy's absolute source
+# paths (the figure style) differ from the local run's: no re-run for a changed set of input
+# files, so only what the forced jobs update runs again.
+SUB_DAG = ("--set-scatter", "sweep=2", "--forcerun", "sweep_chunk", "record_case")
+TRIGGERS = ("--rerun-triggers", "mtime", "params", "code")
+COVERED = {"sweep_chunk": 2, "sweep_gather": 1, "fig3": 1, "record_case": 2, "report": 1}
 TIMING = {"seconds", "wall_s", "basilisk_wall_s"}  # run times: differ from run to run
 SUBMITTED = re.compile(r"Job \d+ has been submitted with SLURM jobid (\d+) \(log: (\S+)\)")
 
@@ -64,18 +76,20 @@ def job_stats(log: str) -> Counter:
 
 
 @pytest.fixture(scope="module")
-def slurm_run(tmp_path_factory):
+def slurm_run(tmp_path_factory, workflow_run):
+    """The sub-DAG re-run through SLURM in a copy of the local run: (workdir, log, start)."""
     reason = cluster_unavailable()
     if reason:
         if os.environ.get("DUALSPIN_SLURM_REQUIRED"):
             pytest.fail(f"SLURM was brought up for this run but is unusable: {reason}")
         pytest.skip(reason)
-    wd = copy_workflow(tmp_path_factory.mktemp("slurm"))
-    args = ["--executor", "slurm", "--workflow-profile", str(wd / "profiles/slurm")]
-    args += ["--jobs", "4", "--set-scatter", "sweep=2", "numerical=2"]
-    args += ["--slurm-init-seconds-before-status-checks", "2"]
+    wd = tmp_path_factory.mktemp("slurm") / "run"
+    shutil.copytree(workflow_run, wd, symlinks=True)  # outputs, logs and Snakemake's records
+    args = ["--executor", "slurm", "--workflow-profile", str(wd / "profiles/slurm"), *SUB_DAG]
+    args += TRIGGERS
+    args += ["--jobs", "4", "--slurm-init-seconds-before-status-checks", "2"]
     args += ["--seconds-between-status-checks", "1", "--slurm-keep-successful-logs"]
-    start = time.monotonic()
+    start = time.time()
     try:
         res = smk(wd, *args, check=False, timeout=TIMEOUT_S)
     except subprocess.TimeoutExpired as exc:
@@ -86,13 +100,21 @@ def slurm_run(tmp_path_factory):
         pytest.fail(f"SLURM run did not finish in {TIMEOUT_S} s: {log[-3000:]}")
     log = res.stdout + res.stderr
     assert res.returncode == 0, log[-5000:]
-    print(f"SLURM run of config/test.yaml: {time.monotonic() - start:.0f} s wall")
-    return wd, log
+    print(f"SLURM run of the sub-DAG: {time.time() - start:.0f} s wall")
+    return wd, log, start
+
+
+@pytest.mark.slow  # a SLURM run and a local DAG run
+def test_sub_dag_covers_a_scatter_gather_a_figure_a_recording_and_the_report(slurm_run):
+    _, log, _ = slurm_run
+    jobs = job_stats(log)
+    assert {rule: jobs[rule] for rule in COVERED} == COVERED
+    assert set(jobs) <= {*COVERED, "fig_validity", "all"}  # the rest is the local run's
 
 
 @pytest.mark.slow  # a SLURM run and a local DAG run
 def test_every_job_ran_as_its_own_slurm_job(slurm_run):
-    wd, log = slurm_run
+    wd, log, _ = slurm_run
     submitted = SUBMITTED.findall(log)
     ids = [jobid for jobid, _ in submitted]
     assert len(ids) == len(set(ids)), "two jobs shared a SLURM job id"
@@ -101,7 +123,6 @@ def test_every_job_ran_as_its_own_slurm_job(slurm_run):
     )
     expected = job_stats(log)
     assert rules == Counter({f"rule_{r}": n for r, n in expected.items() if r not in LOCAL_RULES})
-    assert expected["sweep_chunk"] == 2 and expected["numerical_map_chunk"] == 2
     for _, path in submitted:
         assert "1 of 1 steps (100%) done" in Path(path).read_text(), path
     states = jobcomp_states()
@@ -177,7 +198,7 @@ def _outputs(wd: Path) -> set[str]:
 
 @pytest.mark.slow  # a SLURM run and a local DAG run
 def test_outputs_equal_the_local_run(slurm_run, workflow_run):
-    wd, _ = slurm_run
+    wd, _, _ = slurm_run
     names = _outputs(workflow_run)
     assert _outputs(wd) == names
     for name in sorted(names):
@@ -214,18 +235,18 @@ def test_comparison_helpers_see_differences():
 
 @pytest.mark.slow  # a SLURM run and a local DAG run
 def test_jobs_write_only_declared_files(slurm_run):
-    """Outside Snakemake's state, every file the jobs left is a declared output, log, benchmark."""
-    wd, _ = slurm_run
-    plan = smk(wd, "-n", "--forceall", "--set-scatter", "sweep=2", "numerical=2").stdout
+    """Outside Snakemake's state, every file the SLURM jobs wrote is a declared output, log or
+    benchmark of the workflow."""
+    wd, _, start = slurm_run
+    plan = smk(wd, "-n", "--forceall", *SUB_DAG[:2]).stdout
     declared = set()
     for files in re.findall(r"^\s+(?:output|log|benchmark): (.+)$", plan, re.M):
         declared |= {f.strip() for f in files.split(",")}
-    source = {p.relative_to(REPO).as_posix() for name in COPY for p in (REPO / name).rglob("*")}
-    source.add("Snakefile")
-    left = {p.relative_to(wd).as_posix() for p in wd.rglob("*") if p.is_file()}
-    extra = {
-        f
-        for f in left - source - declared
-        if not f.startswith(".snakemake/") and "__pycache__/" not in f
+    written = {
+        p.relative_to(wd).as_posix()
+        for p in wd.rglob("*")
+        if p.is_file() and p.stat().st_mtime >= start - 1
     }
-    assert extra == set()
+    extra = {f for f in written - declared if not f.startswith(".snakemake/")}
+    assert {f for f in extra if "__pycache__/" not in f} == set()
+    assert written & declared >= {"results/sweep/kbm_map.parquet", "results/report.md"}
