@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from dualspin import load_case
@@ -13,6 +14,8 @@ from dualspin.analysis.validation import (
     fit_metrics,
     integrator_convergence,
     measured_frequencies,
+    reference_integrator,
+    reference_trajectory,
     require,
     verdict,
 )
@@ -33,6 +36,21 @@ USED = Integrator("DOP853", 1e-11, 1e-13)
 @pytest.fixture(scope="module")
 def convergence(paper):
     return integrator_convergence(paper, ["DOP853", "LSODA"], [1e-4, 1e-6, 1e-8], 5.0, 0.05, USED)
+
+
+@pytest.mark.slow  # compiles the batch integrator (numba)
+def test_gate_and_study_with_one_reference_give_the_whole_table(paper, convergence):
+    """The pipeline's gate (used rows) and study (study rows) share the gate's reference: the
+    rows equal those of one call (run times aside), and the verdicts read them alike."""
+    methods, rtols = ["DOP853", "LSODA"], [1e-4, 1e-6, 1e-8]
+    ref = reference_trajectory(paper, 5.0, 0.05, reference_integrator(methods, rtols, USED))
+    parts = [integrator_convergence(paper, methods, rtols, 5.0, 0.05, USED, roles=(role,),
+                                    reference=ref) for role in ("study", "used")]
+    assert list(parts[0].role.unique()) == ["study"] and list(parts[1].role.unique()) == ["used"]
+    whole = pd.concat(parts, ignore_index=True).drop(columns="seconds")
+    pd.testing.assert_frame_equal(whole, convergence.drop(columns="seconds"))
+    assert reference_integrator(methods, rtols, USED) == Integrator("DOP853", 1e-13, 1e-15)
+    assert verdict(parts[1], 1.0, 1e-7, 1e-8)["ok"]
 
 
 @pytest.mark.slow  # compiles the batch integrator (numba)

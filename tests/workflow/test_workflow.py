@@ -38,6 +38,7 @@ def test_full_dag_resolves_with_default_config(tmp_path):
         "sweep_chunk",
         "numerical_map_chunk",
         "validate_integrators",
+        "integrator_study",
         "fig3",
         "fig5_8",
         "record_case",
@@ -292,18 +293,21 @@ def test_bad_config_stops_before_any_job(tmp_path, mutate, needle):
 
 
 def test_validation_rule_fails_on_a_broken_integration(tmp_path):
-    """A loose tolerance that breaks the drift bound stops the run; no verdict is written."""
+    """A loose study tolerance that breaks the drift bound stops the run; no table is written.
+
+    The settings in use pass the gate (their drift is far below the bound); the study fails."""
     wd = _copy_workflow(tmp_path)
     cfg = yaml.safe_load((wd / "config/test.yaml").read_text())
     cfg["validation"].update(rtols=[1.0e-3, 1.0e-4], drift_bound=1.0e-12)
     (wd / "config/broken.yaml").write_text(yaml.safe_dump(cfg))
-    target = "results/validation/integrators_verdict.json"
+    target = "results/validation/integrators.csv"
     res = smk(wd, target, configfile="config/broken.yaml", check=False)
     assert res.returncode != 0
     assert "drifts by" in res.stdout + res.stderr
     assert not (wd / target).exists()
+    assert (wd / "results/validation/integrators_verdict.json").exists()  # the gate passed
     # the rule's log holds the full traceback of the failing script
-    log = (wd / "logs/validate_integrators.log").read_text()
+    log = (wd / "logs/integrator_study.log").read_text()
     assert "Traceback (most recent call last)" in log
     assert "ValidationFailed: integrator validation failed" in log
 

@@ -1,15 +1,13 @@
 # Integrator validation, the closed form against the full equations (Figs 5-8), order of accuracy.
 
 
+# The gate: every integrating rule waits for its verdict on the settings it uses.
 rule validate_integrators:
     input:
         cases=list(VALIDATION_CASES.values()),
     output:
-        table=report(
-            "results/validation/integrators.csv",
-            caption="../report/integrators.rst",
-            category="Validation",
-        ),
+        table="results/validation/integrators_gate.csv",
+        reference="results/validation/integrator_reference.parquet",
         verdict="results/validation/integrators_verdict.json",
     log:
         "logs/validate_integrators.log",
@@ -27,6 +25,36 @@ rule validate_integrators:
         code=PKG_DIGEST,
     script:
         "../scripts/validate_integrators.py"
+
+
+# The method study (no integrating rule waits for it): the full table of the report.
+rule integrator_study:
+    input:
+        cases=list(VALIDATION_CASES.values()),
+        gate="results/validation/integrators_gate.csv",
+        reference="results/validation/integrator_reference.parquet",
+    output:
+        table=report(
+            "results/validation/integrators.csv",
+            caption="../report/integrators.rst",
+            category="Validation",
+        ),
+    log:
+        "logs/integrator_study.log",
+    benchmark:
+        "logs/benchmarks/integrator_study.tsv"
+    conda:
+        "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=30,
+    params:
+        validation=config["validation"],
+        integrator=config["integrator"],
+        code=PKG_DIGEST,
+    script:
+        "../scripts/integrator_study.py"
 
 
 rule comparison:

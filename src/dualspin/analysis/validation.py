@@ -47,8 +47,47 @@ DOP853_STAGES = 12  # right-hand-side evaluations per step, accepted or rejected
 DOP853_DENSE = 3  # extra evaluations per accepted step for the dense output (scipy)
 
 
+def convergence_runs(methods, rtols, used: Integrator) -> list[tuple[str, str, Integrator]]:
+    """The runs of :func:`integrator_convergence`: (role, path, integrator), study first.
+
+    ``study``: each method x rtol with atol = rtol / 100 through ``solve_ivp``; ``used``: the
+    settings ``used`` through ``solve_ivp``, a ``solve_ivp`` DOP853 twin at the same
+    tolerances when ``used`` is another method, and that DOP853 through the batch path.
+    """
+    runs = [("study", "solve_ivp", Integrator(m, r, r * 1e-2)) for m in methods for r in rtols]
+    runs.append(("used", "solve_ivp", used))
+    twin = Integrator("DOP853", used.rtol, used.atol)
+    if used.method != twin.method:
+        runs.append(("used", "solve_ivp", twin))
+    runs.append(("used", "batch", twin))
+    return runs
+
+
+def reference_integrator(methods, rtols, used: Integrator) -> Integrator:
+    """DOP853 ``REFERENCE_FACTOR`` x tighter than every run of :func:`convergence_runs`."""
+    runs = convergence_runs(methods, rtols, used)
+    rmin = max(min(i.rtol for _, _, i in runs) / REFERENCE_FACTOR, SCIPY_MIN_RTOL)
+    amin = min(i.atol for _, _, i in runs) / REFERENCE_FACTOR
+    return Integrator("DOP853", rmin, amin)
+
+
+def reference_trajectory(
+    case: Case, t_end: float, dt: float, reference: Integrator
+) -> pd.DataFrame:
+    """The reference run of :func:`integrator_convergence` (``solve_ivp``), t in [0, t_end]."""
+    t = time_grid(t_end, dt)
+    return trajectory_table(case, t, integrate_counted(case, t, reference).y)
+
+
 def integrator_convergence(
-    case: Case, methods, rtols, t_end: float, dt: float, used: Integrator
+    case: Case,
+    methods,
+    rtols,
+    t_end: float,
+    dt: float,
+    used: Integrator,
+    roles=("study", "used"),
+    reference: pd.DataFrame | None = None,
 ) -> pd.DataFrame:
     """Every run against a DOP853 reference ``REFERENCE_FACTOR`` x tighter than all of them.
 
@@ -60,17 +99,19 @@ def integrator_convergence(
     relative to the reference amplitude of each state (``diff_solve_ivp``: the batch path's
     from its ``solve_ivp`` twin); ``steps`` counts accepted steps (the batch path's:
     accepted and rejected).
+
+    ``roles`` selects the rows (the pipeline's gate runs ``used``, the study ``study``);
+    ``reference``, the :func:`reference_trajectory` of :func:`reference_integrator` for these
+    settings when already computed (it is the same whichever rows are selected).
     """
     t = time_grid(t_end, dt)
-    runs = [("study", "solve_ivp", Integrator(m, r, r * 1e-2)) for m in methods for r in rtols]
-    runs.append(("used", "solve_ivp", used))
+    runs = [r for r in convergence_runs(methods, rtols, used) if r[0] in roles]
     twin = Integrator("DOP853", used.rtol, used.atol)
-    if used.method != twin.method:
-        runs.append(("used", "solve_ivp", twin))
-    runs.append(("used", "batch", twin))
-    rmin = max(min(i.rtol for _, _, i in runs) / REFERENCE_FACTOR, SCIPY_MIN_RTOL)
-    amin = min(i.atol for _, _, i in runs) / REFERENCE_FACTOR
-    ref = trajectory_table(case, t, integrate_counted(case, t, Integrator("DOP853", rmin, amin)).y)
+    if reference is None:
+        reference = reference_trajectory(
+            case, t_end, dt, reference_integrator(methods, rtols, used)
+        )
+    ref = reference
     amp = {c: float(np.max(np.abs(ref[c]))) for c in CONVERGENCE_COLUMNS}
     rows, twin_run = [], None
     for role, path, integ in runs:
@@ -85,6 +126,7 @@ def integrator_convergence(
                 t,
                 integ.rtol,
                 integ.atol,
+                until=batch.until_from_cases([case]),
             )
             y = res.require_success()[0]
             steps = tried = int(res.n_steps[0])  # accepted + rejected

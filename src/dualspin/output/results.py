@@ -21,7 +21,7 @@ RESULTS = {
     "frequencies": ("fit_metrics", "results/validation/frequencies.csv"),
     "comparison": ("comparison", "results/validation/comparison_<case>_figure.parquet"),
     "slopes": ("epsilon_study", "results/validation/epsilon_slopes.csv"),
-    "integrators": ("validate_integrators", "results/validation/integrators.csv"),
+    "integrators": ("integrator_study", "results/validation/integrators.csv"),
     "verdict": ("validate_integrators", "results/validation/integrators_verdict.json"),
     "numerical_map": ("numerical_map_gather", "results/sweep/numerical_map.parquet"),
     "pointing_design": ("pointing_design_point", "results/pointing/design_point.json"),
