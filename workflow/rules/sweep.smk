@@ -1,9 +1,33 @@
 # Figs 3-4: the KBM perturbation map over the tip shape, and its numerical check.
 
 
+# The map kernels compiled once (numba's disk cache) before the parallel chunks load them.
+rule kbm_jit:
+    input:
+        case=config["case"],
+    output:
+        kernels="results/sweep/kbm_kernels.json",
+    log:
+        "logs/kbm_jit.log",
+    benchmark:
+        "logs/benchmarks/kbm_jit.tsv"
+    conda:
+        "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=10,
+    params:
+        sweep=config["sweep"],
+        code=PKG_DIGEST,
+    script:
+        "../scripts/kbm_jit.py"
+
+
 rule sweep_chunk:
     input:
         case=config["case"],
+        kernels="results/sweep/kbm_kernels.json",
     output:
         table="results/sweep/chunks/{scatteritem}.parquet",
     log:
@@ -45,6 +69,7 @@ rule sweep_gather:
 rule sweep_cut:
     input:
         case=config["case"],
+        kernels="results/sweep/kbm_kernels.json",
     output:
         table="results/sweep/cut_k1_0.parquet",
         minimum=report(
