@@ -20,6 +20,7 @@ BEGIN = ("<!-- performance table: rendered from docs/bench.json by "
          "benchmarks/performance_table.py -->")
 END = "<!-- end of performance table -->"
 SLOW_FLOW_GOAL = 1000.0  # the averaged flow against a full-equation spin-up
+FRESH_GOALS_S = {"ci": 360.0, "reproduce": 180.0}  # fresh clone, idle 2-core machine
 
 
 def _m(x: float) -> str:
@@ -133,6 +134,60 @@ def _robust_rows(b: dict) -> list[str]:
     return rows
 
 
+def _min_s(x: float) -> str:
+    """A wall time as "M min SS s" (or "S s" under a minute)."""
+    m, sec = divmod(round(x), 60)
+    return f"{m} min {sec:02d} s" if m else f"{sec} s"
+
+
+def _load(e: dict) -> str:
+    during = e["load_1min_during"]
+    text = (f"load average (1 min) {e['load_average_before'][0]:.1f} before, "
+            f"{e['load_average_after'][0]:.1f} after")
+    if during["mean"] is not None:
+        text += f", {during['mean']:.1f} on average (max {during['max']:.1f}) while it ran"
+    return text
+
+
+def _fresh_rows(b: dict) -> list[str]:
+    """Rows of the fresh-clone timings (``fresh_clone`` of benchmarks/fresh_clone.py)."""
+    fresh = b.get("fresh_clone", {})
+    rows = []
+    if "reproduce" in fresh:
+        e = fresh["reproduce"]
+        full = "--configfile" not in e["command"]
+        parts = [f"{e['jobs']} Snakemake jobs {_min_s(e['snakemake_s'])}"] if e.get("jobs") else []
+        if "setup_s" in e:
+            parts.insert(0, f"`.venv` from the hashed locks {_min_s(e['setup_s'])}")
+        goal = FRESH_GOALS_S["reproduce"]
+        verdict = (_met(e["wall_s"] <= goal) if full
+                   else "applies to the full config, not measured here")
+        rows.append(f"| reproduction from a fresh clone, `{e['command']}` | "
+                    f"**{_min_s(e['wall_s'])}** ({'; '.join(parts)}); {_load(e)} | "
+                    f"≤ {goal / 60:.0f} min idle: {verdict} |")
+    if "ci" in fresh:
+        e = fresh["ci"]
+        goal = FRESH_GOALS_S["ci"]
+        tests = f" (pytest {_min_s(e['pytest_s'])}: {e['summary']})" if "pytest_s" in e else ""
+        rows.append(f"| test suite from a fresh clone, `{e['command']}` (SLURM up, "
+                    f"`python3 bootstrap.py test`, docs, SLURM down) | "
+                    f"**{_min_s(e['wall_s'])}**{tests}; {_load(e)} | "
+                    f"≤ {goal / 60:.0f} min idle: {_met(e['wall_s'] <= goal)} |")
+    if not rows:
+        return []
+    commits = sorted({e["commit"][:7] for e in fresh.values()})
+    return [
+        f"The README's two commands from fresh clones (`benchmarks/fresh_clone.py`; commit "
+        f"{', '.join(commits)}), wall time with the machine's load (the goals are for an idle "
+        "machine):",
+        "",
+        "| what | measured | goal |",
+        "|---|---|---|",
+        *rows,
+        "",
+    ]
+
+
 def render(b: dict) -> str:
     """The block: the machine, the table of measured rows, the load averages."""
     m, k = b["machine"], b["kbm"]
@@ -152,6 +207,7 @@ def render(b: dict) -> str:
     ]
     return "\n".join([
         BEGIN,
+        *_fresh_rows(b),
         f"Measured on this {m['cpu_count']}-core machine ({m['cpu_model']}, Python "
         f"{m['python']}, numpy {m['numpy']}, numba {m['numba']}) by "
         "`benchmarks/run_benchmarks.py`, all rows side by side in one run (load average "
