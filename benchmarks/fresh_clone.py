@@ -69,7 +69,7 @@ def _env() -> dict[str, str]:
 
 def _pytest_summary(log: str) -> dict:
     """Counts and time of the last pytest summary line in ``log`` (empty if none)."""
-    lines = re.findall(r"^=*\s*(\d+ passed.*? in ([\d.]+)s.*?)\s*=*$", log, re.M)
+    lines = re.findall(r"^=+ ((?:\d+ \w+, )*\d+ \w+ in ([\d.]+)s[^=]*?) =+$", log, re.M)
     if not lines:
         return {}
     text, seconds = lines[-1]
