@@ -58,7 +58,7 @@ def test_derivation_outputs(run):
     assert status["7"] == "confirmed" and status["8"] == "differs" and status["9"] == "differs"
     assert {"15", "16", "19", "21", "36", "57"} <= set(status)
     errata = (run / "results/derivation/errata.md").read_text()
-    assert "| 8 | **differs**" in errata
+    assert "| [8](#eq-8-differs) | ✗ **differs** |" in errata
     tip = json.loads((run / "results/derivation/tip_inertia.json").read_text())
     box = next(m for m in tip["models"] if m["model"] == "box")
     assert box["inertia"][0] == pytest.approx(1.3516, abs=1e-4) and not box["reproduces_eq63"]

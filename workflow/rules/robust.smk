@@ -41,6 +41,7 @@ rule robust_search:
         "logs/robust/{spec}_search.log",
     benchmark:
         "logs/benchmarks/robust/{spec}_search.tsv"
+    threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
@@ -99,6 +100,7 @@ rule robust_design:
         "logs/robust/{spec}_design.log",
     benchmark:
         "logs/benchmarks/robust/{spec}_design.tsv"
+    threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
