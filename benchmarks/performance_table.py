@@ -119,8 +119,10 @@ def _robust_rows(b: dict) -> list[str]:
     if not r:
         return []
     s, c, m, g = r["screening"], r["confirmation"], r["command"], r["goals"]
+    load = r.get("machine", {}).get("load_average_end")
+    where = f"; measured in its own run at load {load[0]:.1f}" if load else ""
     rows = [
-        f"| robust screening through the closed form ({s['what']}), one core | "
+        f"| robust screening through the closed form ({s['what']}{where}), one core | "
         f"**{_m(s['fused_per_s'])}**/s, {_x(s['speedup_vs_numpy'])} plain numpy "
         f"({_m(s['numpy_per_s'])}/s); whole search with the decay time "
         f"{s['search_per_s']:,.0f}/s | ≥ 10 million/s: {_met(g['screening_per_s']['met'])} |",
