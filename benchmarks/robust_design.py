@@ -59,12 +59,6 @@ def screening(n_candidates: int, n_samples: int) -> dict:
         g = bar["gamma"]
         np.minimum(np.abs(g - 1.0), np.abs(3.0 * g - 1.0))
 
-    def plain():
-        with np.errstate(all="ignore"):
-            sol = kbm.solve(bar, ini, spec.variant)
-            envelope.harmonic_bound(sol)
-            sol.rms()
-
     t_fused = _best_of(fused, 5)
     sub = {k: v[: max(1, 20_000 // n_samples)] for k, v in design.items()}
     P_sub = robust.points(spec, sub, robust.draw(spec, n_samples, robust.SEARCH))
