@@ -9,7 +9,10 @@ Creates ``.venv`` next to this file; pip installs the pinned uv with its hashes 
 ``requirements/dev.txt``, then uv installs the hashed locks ``requirements.lock`` (runtime)
 and ``requirements/dev.txt`` (tests, linters, the build backend) with ``--require-hashes``,
 then the package with all its extras in editable mode (``--no-deps``, built by the locked
-hatchling); re-installs only when a lock or pyproject.toml change.
+hatchling); re-installs only when a lock or pyproject.toml change. Every module is compiled to
+bytecode when installed, as pip does (uv does not by default), and the package's own sources
+before each command: a Python that may not write ``__pycache__`` (``PYTHONDONTWRITEBYTECODE``)
+then still imports from bytecode instead of compiling every module in every process.
 """
 
 import hashlib
@@ -46,11 +49,17 @@ def setup() -> None:
     locks = [arg for lock in LOCKS for arg in ("-r", lock)]
     if (
         _run([*pip, "--require-hashes", "-r", pin])
-        or _run([*uv, "--require-hashes", *locks])
+        or _run([*uv, "--require-hashes", "--compile-bytecode", *locks])
         or _run([*uv, "--no-deps", "--no-build-isolation", "-e", ".[all]"])
     ):
         sys.exit("bootstrap: installing the pinned environment failed")
     MARKER.write_text(digest)
+
+
+def compile_sources() -> None:
+    """Bytecode of the package's and the workflow's modules (only files changed since)."""
+    if _run([BIN / "python", "-m", "compileall", "-q", "-j", "0", "src", "workflow/scripts"]):
+        sys.exit("bootstrap: compiling the package's sources failed")
 
 
 def uv_pin(lock: str) -> str:
@@ -70,6 +79,7 @@ def main(argv) -> int:
         print(__doc__)
         return 2
     setup()
+    compile_sources()
     os.environ["PATH"] = f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}"
     os.environ.setdefault("MPLBACKEND", "Agg")
     cmd, rest = argv[0], argv[1:]
