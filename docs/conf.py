@@ -3,7 +3,11 @@
 Pages generated at build time (never committed): the config reference and the case-file
 reference from their schemas (:mod:`dualspin.configdoc`), the performance table from
 ``docs/bench.json`` (``benchmarks/performance_table.py``), the API pages (autosummary). The
-tutorials are MyST notebooks executed at build time, cached in ``_build/.jupyter_cache``.
+tutorials are MyST notebooks executed at build time, cached in ``_build/.jupyter_cache``:
+before Sphinx reads any page, every notebook whose code is not in the cache runs, one kernel
+per core side by side, and myst-nb then reads each from the
+cache (``_ext/parallel_notebooks.py``); a notebook that fails is left to myst-nb, which runs
+it again and fails the build with its traceback.
 """
 
 import importlib.util
@@ -19,6 +23,7 @@ DOCS = Path(__file__).resolve().parent
 ROOT = DOCS.parent
 GENERATED = DOCS / "_generated"  # git-ignored; rewritten on every build
 sys.path.insert(0, str(ROOT / "src"))
+sys.path.insert(0, str(DOCS / "_ext"))  # this site's own extensions
 
 import dualspin  # noqa: E402
 from dualspin import configdoc  # noqa: E402
@@ -35,6 +40,7 @@ extensions = [
     "numpydoc",
     "sphinxarg.ext",
     "myst_nb",
+    "parallel_notebooks",
 ]
 templates_path = ["_templates"]
 exclude_patterns = [
@@ -59,6 +65,10 @@ nb_execution_mode = "cache"  # re-runs only notebooks whose code changed
 nb_execution_raise_on_error = True  # a failing cell fails the build
 nb_execution_timeout = 120  # per cell [s]
 nb_merge_streams = True
+# run before the other notebooks (_ext/parallel_notebooks.py): between them they compile
+# every numba kernel the tutorials call (the KBM map's, the robust screening's, the batch
+# integrator's), which the others then load from the cache
+parallel_notebooks_first = ["tutorials/design", "tutorials/reproduce"]
 # no intersphinx (needs the network at build time) and no linkcheck
 
 
@@ -190,3 +200,4 @@ _write("snakemake.md", _snakemake_table())
 _write("case.md", _case_reference())
 _write("design_spec.md", _design_spec_reference())
 _results()
+

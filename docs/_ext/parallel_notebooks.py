@@ -1,0 +1,98 @@
+"""Execute this site's MyST notebooks side by side before Sphinx reads them.
+
+myst-nb (``nb_execution_mode = "cache"``) executes a notebook when Sphinx reads its page, one
+after another; Sphinx's parallel read does not help, since the tutorials sort together into
+one chunk. At ``builder-inited`` this extension reads every page with myst-nb's own reader
+(so each notebook hashes as myst-nb will hash it), runs those whose code is not in the
+jupyter cache in a process pool of one kernel per core, each in its own folder, and caches
+each result as myst-nb does; myst-nb then finds them all in the cache. A notebook that fails
+here is left to myst-nb, which runs it again and fails the build with its traceback.
+
+The numba kernels are compiled on first use and cached beside their sources
+(``cache=True``), so in a fresh clone the first notebook to call one compiles it (about 10-20
+s of CPU each). Two notebooks running at once would both compile a kernel they share: the
+notebooks named in the config value ``parallel_notebooks_first`` (docnames) run first, side
+by side, and the others only when those are done, loading the kernels from the cache.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+SKIP = ("_build", "_generated", "_ext")  # folders of the docs that hold no pages
+
+
+def run_notebook(path: str, notebook, timeout: int):
+    """Execute one notebook in a kernel started in its folder: (notebook, seconds, error)."""
+    from jupyter_cache.executors.utils import single_nb_execution
+
+    result = single_nb_execution(notebook, cwd=str(Path(path).parent), timeout=timeout,
+                                 allow_errors=False, meta_override=True)
+    return notebook, result.time, (result.exc_string if result.err is not None else None)
+
+
+def execute_notebooks(app) -> None:
+    """Run every notebook of the source folder whose code is not in myst-nb's cache, one
+    kernel per core side by side, into that cache."""
+    from jupyter_cache import get_cache
+    from jupyter_cache.base import CacheBundleIn
+    from myst_nb.core.read import create_nb_reader
+    from sphinx.util import logging
+
+    log = logging.getLogger(__name__)
+    nb_config = app.env.mystnb_config
+    if nb_config.execution_mode != "cache":
+        return
+    cache = get_cache(nb_config.execution_cache_path)
+    stale = []
+    src = Path(app.srcdir)
+    for path in sorted(src.rglob("*.md")):
+        if path.relative_to(src).parts[0] in SKIP:
+            continue
+        text = path.read_text(encoding="utf-8")
+        reader = create_nb_reader(str(path), app.env.myst_config, nb_config, text)
+        if reader is None:  # a plain Markdown page
+            continue
+        notebook = reader.read(text)
+        try:
+            cache.match_cache_notebook(notebook)
+        except KeyError:
+            stale.append((path, notebook, reader.read_fmt))
+    if not stale:
+        return
+    workers = min(len(stale), len(os.sched_getaffinity(0)))
+    log.info(f"executing {len(stale)} notebooks, {workers} at a time")
+    first = set(app.config.parallel_notebooks_first)
+    waves = [[s for s in stale if _docname(src, s[0]) in first],
+             [s for s in stale if _docname(src, s[0]) not in first]]
+    t0 = time.monotonic()
+    with ProcessPoolExecutor(workers) as pool:
+        for wave in waves:
+            futures = [pool.submit(run_notebook, str(path), nb, nb_config.execution_timeout)
+                       for path, nb, _ in wave]
+            for (path, _, read_fmt), future in zip(wave, futures, strict=True):
+                notebook, seconds, error = future.result()
+                name = _docname(src, path)
+                if error is not None:  # myst-nb runs it again when reading it, fails there
+                    log.info(f"{name}: failed here, left to myst-nb")
+                    continue
+                record = cache.add_nb_to_project(str(path), read_data=read_fmt)
+                cache.cache_notebook_bundle(
+                    CacheBundleIn(notebook, record.uri, data={"execution_seconds": seconds}),
+                    check_validity=False, overwrite=True)
+                log.info(f"{name}: Executed notebook in {seconds:.2f} seconds")
+    log.info(f"notebooks executed in {time.monotonic() - t0:.1f} s")
+
+
+def _docname(src: Path, path: Path) -> str:
+    return path.relative_to(src).with_suffix("").as_posix()
+
+
+def setup(app):
+    """Register the hook; myst-nb configures its cache at the same event, before it."""
+    app.add_config_value("parallel_notebooks_first", [], "env", types=[list])
+    app.connect("builder-inited", execute_notebooks, priority=900)
+    return {"parallel_read_safe": True, "parallel_write_safe": True}
