@@ -107,6 +107,48 @@ def prose(text) -> str:
     return formulas.markdown_escape(" ".join(str(text).split()))
 
 
+def coast_windows(rows) -> list[dict]:
+    """The coast windows a maneuver study measured its final nutation over, one per row.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows of a maneuver study (``results/maneuver/spin_up.json``, ``resonance.json``):
+        ``torque`` [N m], the end of the torque phase, where the coast starts (``until`` of a
+        spin-up, ``duration`` of a passage) [s], and ``window``
+        (:class:`dualspin.analysis.maneuver.CoastWindow` as a dict).
+
+    Returns
+    -------
+    list of dict
+        Per row that has a window: ``torque`` [N m], ``start`` and ``end`` of the window [s],
+        its sample step ``dt`` [s] and ``samples``; what it was sized from: ``beats`` whole
+        periods of ``slow``, ``samples_per_period`` of ``fast`` (the slowest and fastest
+        frequency of ``|H_perp|^2`` at the final spin) [rad/s]. Empty when no row has a window
+        (the energy-sink study fits its rate over the whole run).
+
+    Raises
+    ------
+    ValueError
+        For a row with a window but neither ``until`` nor ``duration`` (naming its torque).
+    """
+    out = []
+    for r in rows:
+        w = r.get("window")
+        if w is None:
+            continue
+        start = r.get("until", r.get("duration"))
+        if start is None:
+            raise ValueError(f"maneuver row at torque {r.get('torque')!r}: a window but "
+                             "neither until nor duration (where the coast starts)")
+        out.append({"torque": float(r["torque"]), "start": float(start),
+                    "end": float(start) + float(w["duration"]), "dt": float(w["dt"]),
+                    "samples": int(w["samples"]), "beats": int(w["beats"]),
+                    "slow": float(w["slow"]), "fast": float(w["fast"]),
+                    "samples_per_period": int(w["samples_per_period"])})
+    return out
+
+
 def md_table(df: pd.DataFrame, floatfmt: str = ".3g") -> str:
     cols = [str(c) for c in df.columns]
     out = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
@@ -214,7 +256,7 @@ def environment() -> jinja2.Environment:
                              keep_trailing_newline=True, autoescape=False)
     env.filters |= {"num": num, "fix": fix, "pct": pct, "signed_pct": signed_pct,
                     "table": md_table, "cell": prose, "slug": formulas.github_slug,
-                    "badge": badges.markdown}
+                    "badge": badges.markdown, "coast_windows": coast_windows}
     return env
 
 
