@@ -65,10 +65,11 @@ nb_execution_mode = "cache"  # re-runs only notebooks whose code changed
 nb_execution_raise_on_error = True  # a failing cell fails the build
 nb_execution_timeout = 120  # per cell [s]
 nb_merge_streams = True
-# run before the other notebooks (_ext/parallel_notebooks.py): between them they compile
-# every numba kernel the tutorials call (the KBM map's, the robust screening's, the batch
-# integrator's), which the others then load from the cache
-parallel_notebooks_first = ["tutorials/design", "tutorials/reproduce"]
+# notebooks that wait for others (_ext/parallel_notebooks.py), so that a numba kernel is
+# compiled once in a fresh clone: design compiles the batch integrator's, reproduce the KBM
+# map's
+parallel_notebooks_after = {"tutorials/maneuvers": ["tutorials/design"],
+                            "tutorials/recordings": ["tutorials/reproduce"]}
 # no intersphinx (needs the network at build time) and no linkcheck
 
 

@@ -11,15 +11,16 @@ here is left to myst-nb, which runs it again and fails the build with its traceb
 The numba kernels are compiled on first use and cached beside their sources
 (``cache=True``), so in a fresh clone the first notebook to call one compiles it (about 10-20
 s of CPU each). Two notebooks running at once would both compile a kernel they share: the
-notebooks named in the config value ``parallel_notebooks_first`` (docnames) run first, side
-by side, and the others only when those are done, loading the kernels from the cache.
+config value ``parallel_notebooks_after`` (docname -> docnames) makes a notebook wait until
+those it names are done, then it loads their kernels from the cache. The notebooks others
+wait for start first; the rest start in name order as kernels come free.
 """
 
 from __future__ import annotations
 
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
 SKIP = ("_build", "_generated", "_ext")  # folders of the docs that hold no pages
@@ -65,17 +66,29 @@ def execute_notebooks(app) -> None:
         return
     workers = min(len(stale), len(os.sched_getaffinity(0)))
     log.info(f"executing {len(stale)} notebooks, {workers} at a time")
-    first = set(app.config.parallel_notebooks_first)
-    waves = [[s for s in stale if _docname(src, s[0]) in first],
-             [s for s in stale if _docname(src, s[0]) not in first]]
+    after = {k: set(v) for k, v in app.config.parallel_notebooks_after.items()}
+    gating = {d for v in after.values() for d in v}
+    queue = sorted(stale, key=lambda s: (_docname(src, s[0]) not in gating, str(s[0])))
+    done = gating - {_docname(src, s[0]) for s in stale}  # cached: nothing to wait for
+    running = {}
     t0 = time.monotonic()
     with ProcessPoolExecutor(workers) as pool:
-        for wave in waves:
-            futures = [pool.submit(run_notebook, str(path), nb, nb_config.execution_timeout)
-                       for path, nb, _ in wave]
-            for (path, _, read_fmt), future in zip(wave, futures, strict=True):
-                notebook, seconds, error = future.result()
+        while queue or running:
+            for item in [q for q in queue if after.get(_docname(src, q[0]), set()) <= done]:
+                if len(running) == workers:
+                    break
+                queue.remove(item)
+                running[pool.submit(run_notebook, str(item[0]), item[1],
+                                    nb_config.execution_timeout)] = item
+            if not running:  # a cycle of waits (or a notebook not found): wait no more
+                done |= {d for q in queue for d in after.get(_docname(src, q[0]), ())}
+                continue
+            finished, _ = wait(running, return_when=FIRST_COMPLETED)
+            for future in finished:
+                path, _, read_fmt = running.pop(future)
                 name = _docname(src, path)
+                done.add(name)
+                notebook, seconds, error = future.result()
                 if error is not None:  # myst-nb runs it again when reading it, fails there
                     log.info(f"{name}: failed here, left to myst-nb")
                     continue
@@ -93,6 +106,6 @@ def _docname(src: Path, path: Path) -> str:
 
 def setup(app):
     """Register the hook; myst-nb configures its cache at the same event, before it."""
-    app.add_config_value("parallel_notebooks_first", [], "env", types=[list])
+    app.add_config_value("parallel_notebooks_after", {}, "env", types=[dict])
     app.connect("builder-inited", execute_notebooks, priority=900)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
