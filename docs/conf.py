@@ -2,7 +2,9 @@
 
 Pages generated at build time (never committed): the config reference and the case-file
 reference from their schemas (:mod:`dualspin.configdoc`), the performance table from
-``docs/bench.json`` (``benchmarks/performance_table.py``), the API pages (autosummary). The
+``docs/bench.json`` (``benchmarks/performance_table.py``), the findings of the report page
+from a claims table (``_ext/findings.py``: this checkout's ``results/claims.json``, else the
+committed ``claims_snapshot.json``), the API pages (autosummary). The
 tutorials are MyST notebooks executed at build time, cached in ``_build/.jupyter_cache``:
 before Sphinx reads any page, every notebook whose code is not in the cache runs, one kernel
 per core side by side, and myst-nb then reads each from the
@@ -168,6 +170,14 @@ def _snakemake_table() -> str:
     return "\n".join(lines) + "\n"
 
 
+def _findings() -> str:
+    """"What the reproduction finds": from this checkout's ``results/claims.json``, else
+    from the committed snapshot of a full run's (``_ext/findings.py``)."""
+    import findings  # docs/_ext
+
+    return findings.section(ROOT) + "\n"
+
+
 def _results() -> None:
     """The pipeline's report and errata, when a run has made them, ship with the site."""
     extra = GENERATED / "extra"
@@ -200,5 +210,6 @@ _write("performance.md", _performance_table())
 _write("snakemake.md", _snakemake_table())
 _write("case.md", _case_reference())
 _write("design_spec.md", _design_spec_reference())
+_write("findings.md", _findings())
 _results()
 
