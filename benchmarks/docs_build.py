@@ -7,9 +7,11 @@
 two timed steps: the virtual environment (``bootstrap.setup()``: the hashed locks and the
 editable package, as the first ``bootstrap.py`` command of a clone does) and the docs build
 (``python3 bootstrap.py docs``: warnings are errors). The build's output is read line by line
-as it is printed, so each Sphinx phase gets a wall time: reading the sources (the tutorials
-are executed there), resolving and writing the pages. Each notebook's execution time is the
-``Executed notebook in ... seconds`` line that myst-nb prints for it. The load average (1, 5,
+as it is printed, so each phase gets a wall time: the start (conf.py, the extensions,
+autosummary's pages), the notebooks run side by side before reading
+(``docs/_ext/parallel_notebooks.py``; without it myst-nb runs them while reading), reading
+the sources, resolving and writing the pages. Each notebook's execution time is its
+``Executed notebook in ... seconds`` line. The load average (1, 5,
 15 min) is recorded before and after, and the 1-minute load sampled every 10 s during the
 build, because the machine may be shared. The entry is written as the ``docs_build`` section
 of ``--out`` (other sections are kept); the docs' performance page renders it. The output of
@@ -34,10 +36,12 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SAMPLE_S = 10.0
+GOAL_S = 90.0  # python3 bootstrap.py docs from a fresh clone, on this 2-core machine
 # Sphinx's phase banners (sphinx 9, English locale), in build order; "writing output..." is
 # printed once before reading too (the message catalogues), so the write phase starts at its
 # first document
 PHASES = {
+    "execute": re.compile(r"^executing \d+ notebooks"),  # docs/_ext/parallel_notebooks.py
     "read": re.compile(r"^reading sources\.\.\."),
     "resolve": re.compile(r"^looking for now-outdated"),
     "write": re.compile(r"^(copying assets|writing output\.\.\. \[)"),
@@ -102,10 +106,51 @@ def phases(lines: list[tuple[float, str]], wall: float) -> dict:
     for i, name in enumerate(order):
         end = starts[order[i + 1]] if i + 1 < len(order) else wall
         out[f"{name}_s"] = round(end - starts[name], 1)
-    if order:
-        out["startup_s"] = round(starts[order[0]], 1)  # interpreter, conf.py, extensions
+    if order:  # interpreter, conf.py, extensions, autosummary's pages
+        out["startup_s"] = round(starts[order[0]], 1)
     return {"phases": out, "notebooks_s": {k: round(v, 1) for k, v in notebooks.items()},
             "notebooks_sum_s": round(sum(notebooks.values()), 1)}
+
+
+def duration(x: float) -> str:
+    """Seconds as "S s", or "M min SS s" from a minute on."""
+    m, sec = divmod(round(x), 60)
+    return f"{m} min {sec:02d} s" if m else f"{sec} s"
+
+
+def render(e: dict) -> str:
+    """The docs build's timing as a paragraph of Markdown, from a ``docs_build`` entry.
+
+    Parameters
+    ----------
+    e : dict
+        The entry :func:`measure` writes (times in seconds, load averages per minute).
+
+    Returns
+    -------
+    str
+        The wall time against :data:`GOAL_S`, the venv set-up before it, the phases, each
+        notebook's execution time, and the machine's load while it ran.
+    """
+    ph, d = e["phases"], duration
+    nbs = ", ".join(f"{Path(k).name} {d(v)}"
+                    for k, v in sorted(e["notebooks_s"].items(), key=lambda kv: -kv[1]))
+    parts = [f"start {d(ph['startup_s'])}"]
+    if "execute_s" in ph:
+        parts.append(f"the {len(e['notebooks_s'])} notebooks side by side {d(ph['execute_s'])}")
+    parts += [f"reading {d(ph['read_s'])}", f"writing {d(ph['write_s'] + ph['finish_s'])}"]
+    during = e["load_1min_during"]
+    load = (f"load average (1 min) {e['load_average_before'][0]:.1f} before, "
+            f"{e['load_average_after'][0]:.1f} after")
+    if during["mean"] is not None:
+        load += f", {during['mean']:.1f} on average (max {during['max']:.1f}) while it ran"
+    met = "met" if e["wall_s"] <= GOAL_S and e["returncode"] == 0 else "not met"
+    return (f"`{e['command']}` from a fresh clone (`benchmarks/docs_build.py`, commit "
+            f"{e['commit'][:7]}, {e['cpu_count']} cores, nice {e['niceness']}): "
+            f"**{d(e['wall_s'])}** for {e['html_pages']} pages, warnings as errors (goal "
+            f"≤ {d(GOAL_S)}: {met}); {'; '.join(parts)}. The notebooks' execution times: "
+            f"{nbs}. The clone's `.venv` from the hashed locks took {d(e['setup_s'])} before "
+            f"it (not counted). {load[0].upper() + load[1:]}.\n")
 
 
 def measure(ref: str, keep: bool, extra: list[str]) -> dict:

@@ -146,6 +146,18 @@ def _performance_table() -> str:
     return module.render(bench) + "\n"
 
 
+def _docs_build_text() -> str:
+    """The docs build's own timing, from ``docs/bench.json`` (``benchmarks/docs_build.py``)."""
+    spec = importlib.util.spec_from_file_location("docs_build",
+                                                  ROOT / "benchmarks" / "docs_build.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    bench = json.loads((DOCS / "bench.json").read_text(encoding="utf-8"))
+    if "docs_build" not in bench:
+        return "Not measured yet: run `benchmarks/docs_build.py`.\n"
+    return module.render(bench["docs_build"])
+
+
 def _duration(seconds: float) -> str:
     minutes, rest = divmod(round(seconds), 60)
     return f"{minutes} min {rest:02d} s" if minutes else f"{rest} s"
@@ -208,6 +220,7 @@ shutil.rmtree(DOCS / "reference" / "generated", ignore_errors=True)
 _write("config.md", _config_reference())
 _write("performance.md", _performance_table())
 _write("snakemake.md", _snakemake_table())
+_write("docs_build.md", _docs_build_text())
 _write("case.md", _case_reference())
 _write("design_spec.md", _design_spec_reference())
 _write("findings.md", _findings())
