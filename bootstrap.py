@@ -87,9 +87,11 @@ def main(argv) -> int:
         return _run([BIN / "snakemake", "--cores", "all", *rest])
     if cmd == "test":  # one pytest-xdist worker per core; a module's tests stay on one worker
         return _run([BIN / "python", "-m", "pytest", "-n", "auto", "--dist", "loadscope", *rest])
-    if cmd == "docs":  # warnings are errors; notebooks re-run only when changed (cached)
-        return _run([BIN / "sphinx-build", "-W", "--keep-going", "-b", "html", "docs",
-                     "docs/_build/html", *rest])
+    if cmd == "docs":  # warnings are errors; notebooks re-run only when changed (cached),
+        # side by side (docs/_ext/parallel_notebooks.py); pages read and written by one
+        # process per core (every extension is parallel-safe; the pages are the same)
+        return _run([BIN / "sphinx-build", "-W", "--keep-going", "-j", "auto", "-b", "html",
+                     "docs", "docs/_build/html", *rest])
     return (
         _run([BIN / "ruff", "check", "src", "tests", "workflow", "benchmarks", "bootstrap.py"])
         or _run([BIN / "snakefmt", "--check", "Snakefile", "workflow/rules"])
