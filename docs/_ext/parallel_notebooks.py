@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import os
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from pathlib import Path
 
 SKIP = ("_build", "_generated", "_ext")  # folders of the docs that hold no pages
@@ -64,40 +65,72 @@ def execute_notebooks(app) -> None:
             stale.append((path, notebook, reader.read_fmt))
     if not stale:
         return
-    workers = min(len(stale), len(os.sched_getaffinity(0)))
+    cores = (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+             else os.cpu_count() or 1)  # the cores this process may use (Linux), else all
+    workers = min(len(stale), cores)
     log.info(f"executing {len(stale)} notebooks, {workers} at a time")
     after = {k: set(v) for k, v in app.config.parallel_notebooks_after.items()}
-    gating = {d for v in after.values() for d in v}
-    queue = sorted(stale, key=lambda s: (_docname(src, s[0]) not in gating, str(s[0])))
-    done = gating - {_docname(src, s[0]) for s in stale}  # cached: nothing to wait for
-    running = {}
+    items = {_docname(src, path): (path, nb, read_fmt) for path, nb, read_fmt in stale}
     t0 = time.monotonic()
     with ProcessPoolExecutor(workers) as pool:
-        while queue or running:
-            for item in [q for q in queue if after.get(_docname(src, q[0]), set()) <= done]:
-                if len(running) == workers:
-                    break
-                queue.remove(item)
-                running[pool.submit(run_notebook, str(item[0]), item[1],
-                                    nb_config.execution_timeout)] = item
-            if not running:  # a cycle of waits (or a notebook not found): wait no more
-                done |= {d for q in queue for d in after.get(_docname(src, q[0]), ())}
+        def submit(name):
+            path, nb, _ = items[name]
+            return pool.submit(run_notebook, str(path), nb, nb_config.execution_timeout)
+
+        for name, future in side_by_side(list(items), after, workers, submit):
+            path, _, read_fmt = items[name]
+            notebook, seconds, error = future.result()
+            if error is not None:  # myst-nb runs it again when reading it, and fails there
+                log.info(f"{name}: failed here, left to myst-nb")
                 continue
-            finished, _ = wait(running, return_when=FIRST_COMPLETED)
-            for future in finished:
-                path, _, read_fmt = running.pop(future)
-                name = _docname(src, path)
-                done.add(name)
-                notebook, seconds, error = future.result()
-                if error is not None:  # myst-nb runs it again when reading it, fails there
-                    log.info(f"{name}: failed here, left to myst-nb")
-                    continue
-                record = cache.add_nb_to_project(str(path), read_data=read_fmt)
-                cache.cache_notebook_bundle(
-                    CacheBundleIn(notebook, record.uri, data={"execution_seconds": seconds}),
-                    check_validity=False, overwrite=True)
-                log.info(f"{name}: Executed notebook in {seconds:.2f} seconds")
+            record = cache.add_nb_to_project(str(path), read_data=read_fmt)
+            cache.cache_notebook_bundle(
+                CacheBundleIn(notebook, record.uri, data={"execution_seconds": seconds}),
+                check_validity=False, overwrite=True)
+            log.info(f"{name}: Executed notebook in {seconds:.2f} seconds")
     log.info(f"notebooks executed in {time.monotonic() - t0:.1f} s")
+
+
+def side_by_side(names: list[str], after: dict[str, set[str]], workers: int,
+                 submit: Callable[[str], Future]) -> Iterator[tuple[str, Future]]:
+    """Run ``names`` at most ``workers`` at a time, each once those it waits for are done.
+
+    Parameters
+    ----------
+    names : list of str
+        The notebooks to run (docnames).
+    after : dict of str to set of str
+        Per notebook the notebooks it waits for; one that is not among ``names`` (already in
+        the cache) is done. Those that others wait for start first, then the rest in name
+        order.
+    workers : int
+        How many run at once (>= 1).
+    submit : callable
+        Starts one notebook, returns its future.
+
+    Yields
+    ------
+    (str, Future)
+        Each notebook and its finished future, in the order they finish.
+    """
+    gating = {d for v in after.values() for d in v}
+    queue = sorted(names, key=lambda n: (n not in gating, n))
+    done = gating - set(names)  # in the cache: nothing to wait for
+    running: dict[Future, str] = {}
+    while queue or running:
+        for name in [n for n in queue if after.get(n, set()) <= done]:
+            if len(running) == workers:
+                break
+            queue.remove(name)
+            running[submit(name)] = name
+        if not running:  # a cycle of waits: wait no more
+            done |= {d for n in queue for d in after.get(n, ())}
+            continue
+        finished, _ = wait(running, return_when=FIRST_COMPLETED)
+        for future in finished:
+            name = running.pop(future)
+            done.add(name)
+            yield name, future
 
 
 def _docname(src: Path, path: Path) -> str:
