@@ -190,6 +190,13 @@ def _findings() -> str:
     return findings.section(ROOT) + "\n"
 
 
+def _peer_findings() -> str:
+    """The Basilisk comparisons of the same claims table, for the peer guide."""
+    import findings  # docs/_ext
+
+    return findings.section(ROOT, only="peer") + "\n"
+
+
 def _results() -> None:
     """The pipeline's report and errata, when a run has made them, ship with the site."""
     extra = GENERATED / "extra"
@@ -224,5 +231,6 @@ _write("docs_build.md", _docs_build_text())
 _write("case.md", _case_reference())
 _write("design_spec.md", _design_spec_reference())
 _write("findings.md", _findings())
+_write("peer_findings.md", _peer_findings())
 _results()
 

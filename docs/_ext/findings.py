@@ -62,7 +62,7 @@ def _cell(text) -> str:
     return " ".join(str(text).split()).replace("|", "\\|")
 
 
-def render(table: list[dict], source: str) -> str:
+def render(table: list[dict], source: str, only: str | None = None) -> str:
     """The findings section's Markdown from a claims table.
 
     Parameters
@@ -73,6 +73,8 @@ def render(table: list[dict], source: str) -> str:
         ``band``; values in each claim's own ``quantity`` and its units).
     source : str
         Which run the table is from (one sentence, Markdown).
+    only : str, optional
+        One of the tables (``paper`` or ``peer``) alone, without the count of verdicts.
 
     Returns
     -------
@@ -95,9 +97,11 @@ def render(table: list[dict], source: str) -> str:
             raise ValueError(f"claim {r['key']}: table {r['table']!r} is not one of "
                              f"{', '.join(TABLES)}")
     counts = [f"{sum(r['verdict'] == v for r in table)} {badge(v)}" for v in ORDER]
-    lines = [source, "", f"Of {len(table)} claims: " + ", ".join(counts) + ".", ""]
+    lines = [source, ""]
+    if only is None:
+        lines += [f"Of {len(table)} claims: " + ", ".join(counts) + ".", ""]
     for name, title in TABLES.items():
-        rows = [r for r in table if r["table"] == name]
+        rows = [r for r in table if r["table"] == name and only in (None, name)]
         if not rows:
             continue
         lines += [f"**{title}**", "",
@@ -112,20 +116,22 @@ def render(table: list[dict], source: str) -> str:
     return "\n".join(lines)
 
 
-def section(root: Path = ROOT, snapshot: Path = SNAPSHOT) -> str:
+def section(root: Path = ROOT, snapshot: Path = SNAPSHOT, only: str | None = None) -> str:
     """The section from ``root``'s own run (``results/claims.json``) when it has one, else
-    from the committed snapshot, with the sentence saying which."""
+    from the committed snapshot, with the sentence saying which (``only``: as in
+    :func:`render`)."""
     own = root / RUN_TABLE
     if own.is_file():
         return render(json.loads(own.read_text(encoding="utf-8")),
                       f"From the claims table of the run in this checkout "
-                      f"(`{RUN_TABLE.as_posix()}`), as the report of that run states them:")
+                      f"(`{RUN_TABLE.as_posix()}`), as the report of that run states them:",
+                      only)
     snap = json.loads(snapshot.read_text(encoding="utf-8"))
     src = snap["source"]
     return render(snap["claims"],
                   f"From the claims table of a full run (`{src['configfile']}`, commit "
                   f"`{src['commit'][:7]}`), kept as `docs/{snapshot.name}`; your run's report "
-                  f"recomputes each of them from its own result files:")
+                  f"recomputes each of them from its own result files:", only)
 
 
 def snapshot(run: Path, out: Path, configfile: str) -> dict:

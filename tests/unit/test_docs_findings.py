@@ -119,3 +119,18 @@ def test_snapshot_copies_a_clean_clone_with_its_commit(tmp_path):
     (run / "src" / "a.py").write_text("x = 2\n")  # sources no longer those of the commit
     with pytest.raises(SystemExit, match="differ from commit"):
         findings.snapshot(run, out, "config/config.yaml")
+
+
+def test_the_peer_guide_states_the_basilisk_differences_from_the_table():
+    page = findings.render(SNAPSHOT["claims"], "source", only="peer")
+    peer = [r for r in SNAPSHOT["claims"] if r["table"] == "peer"]
+    rows = [line for line in page.splitlines() if line.startswith("| ") and "**" in line]
+    assert peer and len(rows) == len(peer) and "Of " not in page
+    for r, line in zip(peer, rows, strict=True):
+        assert f"| {findings.number(r['reproduced'])} |" in line
+    guide = (ROOT / "docs" / "guide" / "peer.md").read_text(encoding="utf-8")
+    assert "{include} ../_generated/peer_findings.md" in guide
+    for r in peer:  # no reproduced difference typed into the guide
+        assert findings.number(r["reproduced"]) not in guide
+        short = f"{r['reproduced']:.1e}"
+        assert short not in guide and short.replace("e-0", "e-") not in guide
