@@ -61,12 +61,12 @@ def test_maneuver_claims_print_each_window_beside_the_verdict():
     spin = text[text.index("### spinup_flexible_vs_rigid"):text.index("### averaged_vs_full")]
     w = report.coast_windows(results["maneuver_spin_up"])[0]
     assert "✓ **reproduced**" in spin
-    assert (f"- 2 N m: t = 1000 s to {report.num(w['end'], 6)} s, step "
+    assert (f"- 2 N m: t = 1000.000 s to {report.fix(w['end'], 3)} s, step "
             f"{report.num(w['dt'], 4)} s ({w['samples']} samples; 2 periods of 9.77 rad/s, "
             "32 samples per period of 38.3 rad/s)") in spin
-    assert "- 50 N m: t = 40 s to" in spin
+    assert "- 50 N m: t = 40.000 s to" in spin
     passage = text[text.index("### resonance_passage"):]
-    assert "- 20 N m: t = 71.5 s to" in passage and "0.906 rad/s" in passage
+    assert "- 20 N m: t = 71.500 s to" in passage and "0.906 rad/s" in passage
     sink = text[text.index("### energy_sink"):text.index("### resonance_passage")]
     assert "no coast window" in sink and "t = " not in sink
 
@@ -93,7 +93,7 @@ def test_report_section_tables_the_windows_with_the_verdicts():
     assert len(lines) == 2 + 2 + 2 + 1  # two torques per claim with windows, one sink row
     first = lines[0].split(" | ")
     assert first[0] == "| `spinup_flexible_vs_rigid`" and first[1] == "✓ **reproduced**"
-    assert first[2] == "2 N m" and first[3].startswith("t = 1000 s to ")
+    assert first[2] == "2 N m" and first[3].startswith("t = 1000.000 s to ")
     passage = [ln for ln in lines if ln.startswith("| `resonance_passage`")]
     verdict = {r.claim.key: r for r in rows}["resonance_passage"].outcome.verdict
     assert all(badges.markdown(verdict) in ln for ln in passage)
