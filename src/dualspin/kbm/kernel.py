@@ -4,15 +4,23 @@ The same generated expressions as :func:`dualspin.kbm.solve` (:mod:`dualspin.kbm
 compiled by numba for scalars and looped over the points, so no array temporaries are made.
 The loop body has no branch: the singular cases of :data:`dualspin.kbm.REASONS` become bit
 flags and selects, the variant is a compile-time constant, and every tuple index is static,
-so LLVM vectorises the loop (four points per AVX2 instruction). Inputs of size 1 stay
-scalars. The values equal those of the numpy path, ``solve(...).rms()``, to round-off (numba
+so LLVM vectorises the loop (four points per AVX2 instruction). The loop takes one argument
+layout (:data:`LOOP_SIGNATURE`: every input a 1-d contiguous array over the points), so each
+variant is compiled once, whatever mix of scalars and arrays a caller has, and loaded from
+numba's disk cache afterwards; :func:`compile_loop` holds a file lock while it compiles, so
+that concurrent processes (test workers, pipeline jobs) do not compile the same loop twice.
+The values equal those of the numpy path, ``solve(...).rms()``, to round-off (numba
 evaluates x**3 as x*x*x, numpy calls pow); :func:`map_rms` runs that path without numba (an
 optional dependency).
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
 
 import numpy as np
 
@@ -29,11 +37,38 @@ from dualspin.kbm.closed_form import (
 
 try:
     import numba
-    from numba.extending import overload
 except ImportError:  # the core install has no numba: numpy path
     numba = None
 
 RMS_KEYS = ("rms_wx", "rms_wy", "rms_wz", "rms_alpha")
+N_INPUTS = len(PARAMETER_KEYS) + len(INITIAL_KEYS)  # the loop's inputs, 11
+
+
+def loop_signature(n_outputs: int):
+    """The one numba signature a compiled loop over the points is compiled for.
+
+    Parameters
+    ----------
+    n_outputs : int
+        Number of float64 output arrays before the flags.
+
+    Returns
+    -------
+    numba.core.typing.templates.Signature
+        ``void(inputs..., max_first_order, outputs..., flags)``: the :data:`N_INPUTS` inputs
+        (``PARAMETER_KEYS`` then ``INITIAL_KEYS``, barred, Eq 14) as read-only 1-d contiguous
+        float64 arrays over the points (writable ones convert; :func:`loop_inputs`), the
+        first-order limit (float64), ``n_outputs`` 1-d contiguous float64 arrays and the flags
+        (uint8 array).
+    """
+    t = numba.types
+    inputs = [t.Array(t.float64, 1, "C", readonly=True)] * N_INPUTS
+    return t.void(*inputs, t.float64, *[t.float64[::1]] * n_outputs, t.uint8[::1])
+
+
+#: signature of the compiled map loop (:func:`loop_signature` with the four ``RMS_KEYS``
+#: outputs), the only one it is compiled for; None without numba
+LOOP_SIGNATURE = None if numba is None else loop_signature(len(RMS_KEYS))
 #: the variable of each coefficient in generated order, as _abs_max and _squares index them
 LAYOUT = "x" * 7 + "y" * 7 + "z" * 4 + "a" * 3
 if "".join(G.TERMS[n][0] for n in G.COEFFICIENTS) != LAYOUT:
@@ -51,19 +86,6 @@ def _inline(f):
 
 initial, rates, printed, derived, characteristic = (
     _inline(f) for f in (G.initial, G.rates, G.printed, G.derived, G.characteristic))
-
-
-def _at(x, i):
-    """x[i] for a 1-d array, x itself for a scalar (an input that is the same at every point)."""
-    return x[i] if np.ndim(x) else x
-
-
-if numba is not None:
-    @overload(_at, inline="always")
-    def _at_array_or_scalar(x, i):
-        if isinstance(x, numba.types.Array):
-            return lambda x, i: x[i]
-        return lambda x, i: x
 
 
 @_inline
@@ -165,9 +187,10 @@ def loop_for(variant: int):
     """The uncompiled loop over the points of one variant, for numba to compile.
 
     The variant is a constant of the closure, so that LLVM removes the other variants'
-    branches. :func:`map_rms` compiles it once per variant with the disk cache; compile it
-    yourself (``numba.njit(error_model="numpy")(loop_for(v))``) to time the compilation or
-    inspect the code, and call the result through :func:`run_loop`.
+    branches. :func:`compiled_loop` compiles it once per variant for :data:`LOOP_SIGNATURE`
+    with the disk cache; compile it yourself (``numba.njit(LOOP_SIGNATURE,
+    error_model="numpy")(loop_for(v))``) to time the compilation or inspect the code without
+    the cache, and call the result through :func:`run_loop`.
 
     Parameters
     ----------
@@ -178,30 +201,103 @@ def loop_for(variant: int):
     -------
     callable
         ``loop(Ix, Iy, Iz, C, gamma, eps, wx, wy, wz, alpha, alpha_p, max_first_order,
-        rms_wx, rms_wy, rms_wz, rms_alpha, flags)``: each input a 1-d array over the points or
-        a scalar (the same at every point); fills the five output arrays in place.
+        rms_wx, rms_wy, rms_wz, rms_alpha, flags)``: each input a 1-d contiguous float64 array
+        over the points (barred, Eq 14; :func:`loop_inputs`), ``max_first_order`` a float;
+        fills the five output arrays in place.
     """
 
     def loop(Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order,
              rms_wx, rms_wy, rms_wz, rms_alpha, flags):
         for i in range(flags.shape[0]):
             rms_wx[i], rms_wy[i], rms_wz[i], rms_alpha[i], flags[i] = _point(
-                variant, _at(Ix, i), _at(Iy, i), _at(Iz, i), _at(C, i), _at(g, i),
-                _at(eps, i), _at(wx, i), _at(wy, i), _at(wz, i), _at(al, i), _at(alp, i),
-                max_first_order)
+                variant, Ix[i], Iy[i], Iz[i], C[i], g[i], eps[i], wx[i], wy[i], wz[i], al[i],
+                alp[i], max_first_order)
 
     return loop
+
+
+@contextmanager
+def _compile_lock():
+    """An exclusive lock held while a loop is compiled or loaded from the disk cache.
+
+    On a file named after this package's directory (numba caches in its ``__pycache__``), so
+    that a second process waits for the first one's compile and then loads it from the cache
+    instead of compiling the same loop again. No lock where ``fcntl`` (POSIX) or the file is
+    not available.
+    """
+    try:
+        import fcntl
+    except ImportError:
+        fcntl = None
+    key = hashlib.sha256(str(Path(__file__).resolve().parents[1]).encode()).hexdigest()[:16]
+    try:
+        handle = open(Path(tempfile.gettempdir()) / f"dualspin-numba-{key}.lock", "a")
+    except OSError:
+        handle = None
+    if fcntl is None or handle is None:
+        yield
+        return
+    with handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def compile_loop(loop, signature):
+    """A loop compiled by numba for one signature only, through the disk cache.
+
+    Compiled (or loaded from numba's cache) at once, under a file lock shared by the processes
+    that use this source tree, so that concurrent processes compile a loop once between them.
+
+    Parameters
+    ----------
+    loop : callable
+        Python function numba can compile in nopython mode (:func:`loop_for`).
+    signature : numba signature
+        E.g. :data:`LOOP_SIGNATURE` (:func:`loop_signature`).
+
+    Returns
+    -------
+    numba dispatcher
+        With the one overload of ``signature``; arguments of other types raise ``TypeError``
+        instead of compiling another copy.
+    """
+    with _compile_lock():
+        return numba.njit(signature, error_model="numpy", nogil=True, cache=True)(loop)
 
 
 _compiled = {}
 
 
-def _kernel(variant: int):
-    """The numba-compiled loop of a variant: compiled on first use (per variant and per set
-    of scalar inputs), cached on disk by numba."""
+def compiled_loop(variant: str):
+    """The compiled loop of :func:`loop_for` that :func:`map_rms` runs for a variant.
+
+    Compiled once per variant for :data:`LOOP_SIGNATURE` (loaded from numba's disk cache
+    after the first process), then kept for the process.
+
+    Parameters
+    ----------
+    variant : str
+        One of :data:`dualspin.kbm.VARIANTS`.
+
+    Returns
+    -------
+    numba dispatcher
+        ``loop_for(VARIANTS.index(variant))`` compiled for :data:`LOOP_SIGNATURE`.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown variant, or without numba.
+    """
+    if variant not in VARIANTS:
+        raise ParameterError("variant", f"must be one of {VARIANTS}, got {variant!r}")
+    if numba is None:
+        raise ParameterError("compiled", "needs numba (pip install dualspin[fast])")
     if variant not in _compiled:
-        _compiled[variant] = numba.njit(error_model="numpy", nogil=True, cache=True)(
-            loop_for(variant))
+        _compiled[variant] = compile_loop(loop_for(VARIANTS.index(variant)), LOOP_SIGNATURE)
     return _compiled[variant]
 
 
@@ -257,13 +353,14 @@ def map_rms(bar, init, variant: str = "derived", max_first_order: float | None =
     if not compiled:
         sol = solve(bar, init, variant, max_first_order)
         return {k: np.asarray(v) for k, v in sol.rms().items()}, np.asarray(sol.flags)
-    return run_loop(_kernel(VARIANTS.index(variant)), bar, init, variant, max_first_order)
+    return run_loop(compiled_loop(variant), bar, init, variant, max_first_order)
 
 
 def run_loop(loop, bar, init, variant: str, max_first_order: float | None):
     """Checked inputs through a compiled loop of :func:`loop_for`, as :func:`map_rms` runs it.
 
-    Inputs of size 1 are passed as scalars, the others broadcast to one shape and flattened.
+    Every input is a 1-d contiguous array over the points (:func:`loop_inputs`), so that the
+    loop always gets the argument types of :data:`LOOP_SIGNATURE`.
 
     Parameters
     ----------
@@ -287,12 +384,45 @@ def run_loop(loop, bar, init, variant: str, max_first_order: float | None):
     """
     p, s, shape = check_inputs(bar, init, variant, max_first_order)
     n = math.prod(shape)
-    # an input of size 1 is the same at every point: passed as a scalar, not broadcast
-    inputs = [v.item() if v.size == 1 else np.ascontiguousarray(np.broadcast_to(v, shape)).ravel()
-              for v in (*(p[k] for k in PARAMETER_KEYS), *(s[k] for k in INITIAL_KEYS))]
-    rms = np.empty((4, n))
+    rms = np.empty((len(RMS_KEYS), n))
     flags = np.empty(n, dtype=np.uint8)
     limit = math.inf if max_first_order is None else float(max_first_order)
-    loop(*inputs, limit, *rms, flags)
+    loop(*loop_inputs(p, s, shape), limit, *rms, flags)
     return ({k: rms[j].reshape(shape) for j, k in enumerate(RMS_KEYS)},
             flags.reshape(shape))
+
+
+def loop_inputs(p: dict, s: dict, shape: tuple[int, ...]) -> list[np.ndarray]:
+    """The inputs of a compiled loop over the points, in the layout of :func:`loop_signature`.
+
+    Parameters
+    ----------
+    p, s : dict of ndarray
+        Barred parameters (``PARAMETER_KEYS``) and initial state (``INITIAL_KEYS``) of
+        Eq 14, dimensionless, float64, broadcasting to ``shape`` (as
+        :func:`dualspin.kbm.closed_form.check_inputs` returns them).
+    shape : tuple of int
+        The broadcast shape of the points.
+
+    Returns
+    -------
+    list of ndarray
+        :data:`N_INPUTS` 1-d contiguous float64 arrays of ``prod(shape)`` points (C order of
+        ``shape``): an input of the full shape and C order as a flat view of it, any other
+        broadcast into a new array.
+    """
+    n = math.prod(shape)
+    values = [np.asarray(v, dtype=np.float64)
+              for v in (*(p[k] for k in PARAMETER_KEYS), *(s[k] for k in INITIAL_KEYS))]
+    flat = [v.shape == shape and v.flags.c_contiguous for v in values]
+    # the broadcast ones in one block (one allocation: fewer page faults per call)
+    block = iter(np.empty((flat.count(False), n)))
+    out = []
+    for v, is_flat in zip(values, flat, strict=True):
+        if is_flat:
+            out.append(v.reshape(n))
+        else:
+            row = next(block)
+            row.reshape(shape)[...] = v
+            out.append(row)
+    return out

@@ -31,13 +31,11 @@ import numpy as np
 from dualspin.errors import ParameterError
 from dualspin.kbm import generated as G
 from dualspin.kbm.closed_form import (
-    INITIAL_KEYS,
     MAX_FIRST_ORDER,
-    PARAMETER_KEYS,
     VARIANTS,
     check_inputs,
 )
-from dualspin.kbm.kernel import coefficients, numba
+from dualspin.kbm.kernel import coefficients, compile_loop, loop_inputs, loop_signature, numba
 
 #: the terms of Eqs 38-41 as this module reads them: coefficient -> (variable, cos|sin, (m, n))
 #: of Omega_x and Omega_y (the harmonics of Z) and tilde-A; checked against the generated code
@@ -124,10 +122,13 @@ _compiled = {}
 
 
 def _kernel(variant: int):
+    """The screening loop of a variant: compiled once, for the one signature of
+    :func:`dualspin.kbm.kernel.loop_signature` with two outputs (theta_bound, rms_wx), then
+    loaded from numba's disk cache; the Python loop without numba."""
     if variant not in _compiled:
         loop = _loop_for(variant)
-        _compiled[variant] = (numba.njit(error_model="numpy", nogil=True, cache=True)(loop)
-                              if numba is not None else loop)
+        _compiled[variant] = (compile_loop(loop, loop_signature(2)) if numba is not None
+                              else loop)
     return _compiled[variant]
 
 
@@ -171,11 +172,9 @@ def screen(bar, init, variant: str = "improved",
         raise ParameterError("variant", f"must be one of {VARIANTS}, got {variant!r}")
     p, s, shape = check_inputs(bar, init, variant, max_first_order)
     n = math.prod(shape)
-    args = [np.ascontiguousarray(np.broadcast_to(v, shape), dtype=float).ravel()
-            for v in (*(p[k] for k in PARAMETER_KEYS), *(s[k] for k in INITIAL_KEYS))]
     theta, rms = np.empty(n), np.empty(n)
     flags = np.empty(n, dtype=np.uint8)
     limit = math.inf if max_first_order is None else float(max_first_order)
-    _kernel(VARIANTS.index(variant))(*args, limit, theta, rms, flags)
+    _kernel(VARIANTS.index(variant))(*loop_inputs(p, s, shape), limit, theta, rms, flags)
     return ({"theta_bound": theta.reshape(shape), "rms_wx": rms.reshape(shape)},
             flags.reshape(shape))
