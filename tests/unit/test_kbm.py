@@ -187,7 +187,7 @@ def _kernel_inputs():
 
 
 @pytest.mark.parametrize("variant", kbm.VARIANTS)
-@pytest.mark.slow  # numba compile of the map kernel
+@pytest.mark.slow  # numba compile of the map kernel (once per variant, then the disk cache)
 def test_compiled_map_kernel_equals_the_numpy_path(variant):
     pytest.importorskip("numba")
     bar, ini = _kernel_inputs()
@@ -203,39 +203,62 @@ def test_compiled_map_kernel_equals_the_numpy_path(variant):
             assert np.array_equal(np.isnan(r1[k]), f1 != 0)
 
 
-@pytest.mark.slow  # numba compile of the map kernel
-def test_compiled_map_kernel_takes_scalars_as_broadcast_arrays():
-    """Inputs of size 1 reach the loop as scalars: the same bits as the broadcast arrays (the
-    scalar-or-array access is the same for every variant; improved reads the most inputs)."""
+@pytest.mark.slow  # numba compile of the map kernel (once per variant, then the disk cache)
+def test_compiled_map_kernel_has_one_signature_for_scalars_and_arrays():
+    """Scalars, size-1, broadcast, read-only and n-d inputs all reach the one compiled
+    signature (no second compile) and give the bits of full arrays; improved reads the most
+    inputs."""
     pytest.importorskip("numba")
+    from dualspin.kbm import kernel
+
     variant = "improved"
     bar, ini = _kernel_inputs()
     scalar_ini = {k: v[20] for k, v in ini.items()}
     scalar_bar = {**bar, "C": bar["C"][21], "epsilon": np.array([bar["epsilon"][22]])}
-    r1, f1 = kbm.map_rms(scalar_bar, scalar_ini, variant)
-    r0, f0 = kbm.map_rms({k: np.broadcast_to(v, bar["Ix"].shape) for k, v in scalar_bar.items()},
-                         {k: np.full(bar["Ix"].shape, v) for k, v in scalar_ini.items()},
-                         variant)
-    np.testing.assert_array_equal(f1, f0)
-    for k in r0:
-        np.testing.assert_array_equal(r1[k], r0[k], err_msg=k)
+    full = bar["Ix"].shape
+    r0, f0 = kbm.map_rms({k: np.array(np.broadcast_to(v, full)) for k, v in scalar_bar.items()},
+                         {k: np.full(full, v) for k, v in scalar_ini.items()}, variant)
+    mixed = [(scalar_bar, scalar_ini),
+             ({k: np.broadcast_to(v, full) for k, v in scalar_bar.items()}, scalar_ini),
+             ({k: np.repeat(v, 2)[::2] if np.ndim(v) else v for k, v in scalar_bar.items()},
+              {k: np.full((1,), v) for k, v in scalar_ini.items()})]  # strided, size 1
+    for b, i in mixed:
+        r1, f1 = kbm.map_rms(b, i, variant)
+        np.testing.assert_array_equal(f1, f0)
+        for k in r0:
+            np.testing.assert_array_equal(r1[k], r0[k], err_msg=k)
+    grid = {k: np.reshape(np.broadcast_to(v, full), (20, 20)) for k, v in scalar_bar.items()}
+    r2, f2 = kbm.map_rms(grid, scalar_ini, variant)
+    np.testing.assert_array_equal(f2.ravel(), f0)
+    np.testing.assert_array_equal(r2["rms_wx"].ravel(), r0["rms_wx"])
+    loop = kernel.compiled_loop(variant)
+    assert loop.signatures == [kernel.LOOP_SIGNATURE.args]
+    with pytest.raises(TypeError):  # other argument types are refused, not compiled
+        loop(*[1.0] * kernel.N_INPUTS, 0.5, *np.empty((4, 2)), np.empty(2, np.uint8))
+
+
+def _optimised_ir(dispatcher) -> str:
+    """LLVM IR of a dispatcher's one overload after optimisation, also when it was loaded
+    from numba's disk cache (where ``inspect_llvm`` returns nothing): the module numba keeps
+    for linking, which it caches next to the object code."""
+    library = dispatcher.overloads[dispatcher.signatures[0]].library
+    return str(library._get_module_for_linking())
 
 
 @pytest.mark.parametrize("variant", kbm.VARIANTS)
-@pytest.mark.slow  # numba compile of the map kernel
+@pytest.mark.slow  # numba compile of the map kernel (once per variant, then the disk cache)
 def test_compiled_map_loop_is_vectorised(variant):
-    """The loop body has no branch or dynamic tuple index left: LLVM emits vector code."""
-    numba = pytest.importorskip("numba")
+    """The loop body has no branch or dynamic tuple index left: LLVM emits vector code (read
+    from the loop map_rms runs, compiled or loaded from the cache)."""
+    pytest.importorskip("numba")
     from dualspin.kbm import kernel
 
-    loop = numba.njit(error_model="numpy")(kernel.loop_for(kbm.VARIANTS.index(variant)))
-    bar, ini = _kernel_inputs()
-    kernel.run_loop(loop, bar, {k: v[0] for k, v in ini.items()}, variant, kbm.MAX_FIRST_ORDER)
-    ir = loop.inspect_llvm(loop.signatures[0])
+    ir = _optimised_ir(kernel.compiled_loop(variant))
+    assert "define" in ir and "fadd" in ir, "no optimised code found for the map loop"
     assert re.search(r"<[2-9] x double>", ir), "the map loop compiles to scalar code only"
 
 
-@pytest.mark.slow  # numba compile of the map kernel
+@pytest.mark.slow  # numba compile of the map kernel (once per variant, then the disk cache)
 def test_map_rms_shapes_and_fallback(monkeypatch):
     from dualspin.kbm import kernel
 
@@ -243,6 +266,8 @@ def test_map_rms_shapes_and_fallback(monkeypatch):
     grid = {k: v.reshape(3, 4) for k, v in bar.items()}
     rms, flags = kbm.map_rms(grid, {k: v[0] for k, v in ini.items()})
     assert rms["rms_wx"].shape == flags.shape == (3, 4)
+    with pytest.raises(ParameterError, match="variant"):
+        kbm.map_rms(grid, ini, "exact", compiled=True)
     monkeypatch.setattr(kernel, "numba", None)
     r0, f0 = kbm.map_rms(grid, {k: v[0] for k, v in ini.items()})
     np.testing.assert_array_equal(f0, flags)

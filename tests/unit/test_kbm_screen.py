@@ -31,6 +31,12 @@ def test_screen_equals_the_spectral_amplitude_bound(variant):
     assert np.array_equal(np.isnan(ref), np.isnan(values["theta_bound"]))
     assert np.nanmax(np.abs(values["theta_bound"] - ref) / ref) < 1e-12
     assert np.nanmax(np.abs(values["rms_wx"] - sol.rms()["rms_wx"])) < 1e-12
+    # one point as scalars runs the same compiled loop (one signature): the same bits
+    for j in (1, 150):
+        one, f1 = screen({k: v[j] if np.ndim(v) else v for k, v in bar.items()}, ini, variant)
+        assert f1 == flags[j]
+        assert np.array_equal(one["theta_bound"], values["theta_bound"][j], equal_nan=True)
+        assert np.array_equal(one["rms_wx"], values["rms_wx"][j], equal_nan=True)
 
 
 def test_screen_bounds_the_torus_peak_and_the_pointing_error():
