@@ -225,16 +225,14 @@ def _compile_lock():
     instead of compiling the same loop again. No lock where ``fcntl`` (POSIX) or the file is
     not available.
     """
-    try:
-        import fcntl
-    except ImportError:
-        fcntl = None
     key = hashlib.sha256(str(Path(__file__).resolve().parents[1]).encode()).hexdigest()[:16]
     try:
+        import fcntl
+
         handle = open(Path(tempfile.gettempdir()) / f"dualspin-numba-{key}.lock", "a")
-    except OSError:
+    except (ImportError, OSError):  # not POSIX, or no writable temporary directory
         handle = None
-    if fcntl is None or handle is None:
+    if handle is None:
         yield
         return
     with handle:
