@@ -21,6 +21,7 @@ sweep:                                      # Figs 3-4: the KBM map over the tip
   mass: 20.0                                # kg, m2 of Eq 62
   density: 100.0                            # kg/m^3, rho of Eq 62
   cut_k2: {min: -0.95, max: 0.95, n: 1901}  # Fig 4: the line k1 = 0, finer than the map
+  chunks: 8                                 # scatter jobs of the map
 
 numerical_map:                              # where the closed form holds (full EOM on a coarser grid)
   k1: {min: -0.95, max: 0.95, n: 101}
@@ -30,6 +31,7 @@ numerical_map:                              # where the closed form holds (full 
   dtau: 0.5
   trust: 1.0e-2                             # relative error below which the closed form is trusted
   record_points: []                         # e.g. [[0.0, -0.25]]: a .rrd per listed map point
+  chunks: 8                                 # scatter jobs of the full-equation runs
 
 validation:
   methods: [DOP853, Radau, LSODA]

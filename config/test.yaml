@@ -12,6 +12,7 @@ sweep:
   mass: 20.0
   density: 100.0
   cut_k2: {min: -0.9, max: 0.9, n: 181}
+  chunks: 3                                 # the SLURM test gathers 2: the table must not change
 numerical_map:
   k1: {min: -0.6, max: 0.6, n: 3}
   k2: {min: -0.6, max: 0.6, n: 3}
@@ -20,6 +21,7 @@ numerical_map:
   dtau: 0.5
   trust: 1.0e-2                             # relative error below which the closed form is trusted
   record_points: [[0.0, -0.25]]
+  chunks: 2
 validation:
   methods: [DOP853, LSODA]
   rtols: [1.0e-6, 1.0e-8]
@@ -43,6 +45,9 @@ pointing:
   map_tau_end: 40.0
   map_dtau: 0.5
 peer:
+  cases:                                    # free, and spun up + damped
+    - config/cases/paper_eq63.yaml
+    - config/cases/spinup_paper.yaml
   t_end: 10.0
   sample: 0.5
   method: RK4

@@ -179,8 +179,8 @@ ALL_OUTPUTS = []
 
 
 scattergather:
-    sweep=8,
-    numerical=8,
+    sweep=config["sweep"]["chunks"],
+    numerical=config["numerical_map"]["chunks"],
 
 
 wildcard_constraints:

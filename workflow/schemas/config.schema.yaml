@@ -82,8 +82,12 @@ properties:
     description: Figs 3-4, the closed-form (KBM) perturbation map over the tip shape (Eq 61)
     type: object
     additionalProperties: false
-    required: [k1, k2, shape_models, variants, mass, density, cut_k2]
+    required: [k1, k2, shape_models, variants, mass, density, cut_k2, chunks]
     properties:
+      chunks:
+        description: scatter chunks of the map (one job each, gathered into kbm_map.parquet)
+        type: integer
+        minimum: 1
       k1:
         description: grid of the tip shape parameter k1 of Eq 61
         $ref: "#/$defs/axis"
@@ -121,8 +125,14 @@ properties:
       and compared with every closed-form variant
     type: object
     additionalProperties: false
-    required: [k1, k2, shape_model, tau_end, dtau]
+    required: [k1, k2, shape_model, tau_end, dtau, chunks]
     properties:
+      chunks:
+        description: >-
+          scatter chunks of the full-equation runs (one job each, gathered into
+          numerical_map.parquet)
+        type: integer
+        minimum: 1
       k1:
         description: grid of k1 (one full-equation run per grid point)
         $ref: "#/$defs/axis"
