@@ -1,7 +1,10 @@
 """Faults in the pipeline: a run killed with SIGKILL, then the same command again, completes
 with every output equal to an uninterrupted run's; a second run in the same directory stops
 with one line while the first one finishes undisturbed; a truncated Parquet result is
-reported by the rule that reads it, in one line naming the file."""
+reported by the rule that reads it, in one line naming the file.
+
+The uninterrupted run is the session's one local run of the test DAG (``workflow_run``); its
+numba kernels are then in the package's disk cache, so the runs here only load them."""
 
 from __future__ import annotations
 
@@ -33,17 +36,16 @@ def _command(wd: Path, *targets: str) -> list[str]:
             "--cores", "2"]
 
 
-def _env(wd: Path) -> dict:
-    return {**os.environ, "PYTHONPATH": str(wd / "src"), "CI": "1"}
+ENV = {**os.environ, "CI": "1"}
 
 
 def _run(wd: Path, *targets: str) -> subprocess.CompletedProcess:
-    return subprocess.run(_command(wd, *targets), cwd=wd, env=_env(wd), capture_output=True,
+    return subprocess.run(_command(wd, *targets), cwd=wd, env=ENV, capture_output=True,
                           text=True, timeout=900)
 
 
 def _start(wd: Path) -> subprocess.Popen:
-    return subprocess.Popen(_command(wd, TARGET), cwd=wd, env=_env(wd), stdout=subprocess.PIPE,
+    return subprocess.Popen(_command(wd, TARGET), cwd=wd, env=ENV, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
 
 
@@ -68,15 +70,7 @@ def _assert_same_outputs(wd: Path, reference: Path) -> None:
             assert got == want, name
 
 
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory) -> Path:
-    wd = copy_workflow(tmp_path_factory.mktemp("reference"))
-    r = _run(wd, TARGET)
-    assert r.returncode == 0, r.stderr[-3000:]
-    return wd
-
-
-def test_killed_run_completes_when_run_again(tmp_path, reference):
+def test_killed_run_completes_when_run_again(tmp_path, workflow_run):
     wd = copy_workflow(tmp_path)
     proc = _start(wd)
     incomplete = wd / ".snakemake/incomplete"
@@ -89,10 +83,10 @@ def test_killed_run_completes_when_run_again(tmp_path, reference):
     again = _run(wd, TARGET)
     assert again.returncode == 0, again.stderr[-3000:]
     assert "dualspin: note: removed the lock a killed run left behind" in again.stderr
-    _assert_same_outputs(wd, reference)
+    _assert_same_outputs(wd, workflow_run)
 
 
-def test_second_run_in_the_same_directory_stops_with_one_line(tmp_path, reference):
+def test_second_run_in_the_same_directory_stops_with_one_line(tmp_path, workflow_run):
     wd = copy_workflow(tmp_path)
     first = _start(wd)
     _wait_for(lambda: any((wd / ".snakemake/locks").glob("*.lock")), first, "lock taken")
@@ -104,9 +98,10 @@ def test_second_run_in_the_same_directory_stops_with_one_line(tmp_path, referenc
     assert "Traceback" not in second.stderr and "LockException" not in second.stderr
     _, err = first.communicate(timeout=900)
     assert first.returncode == 0, err[-3000:]
-    _assert_same_outputs(wd, reference)
+    _assert_same_outputs(wd, workflow_run)
 
 
+@pytest.mark.usefixtures("workflow_run")  # after it: the kernels it compiled are cached
 def test_truncated_parquet_is_one_line_naming_it(tmp_path):
     wd = copy_workflow(tmp_path)
     table = "results/maneuver/spin_up.parquet"

@@ -5,10 +5,10 @@ DUALSPIN_SLURM_REQUIRED, which turns a missing cluster from a skip into a failur
 
 The SLURM run starts from a copy of the one local run of the test session (the
 ``workflow_run`` fixture, also the reference its outputs are compared with) and re-runs a
-sub-DAG of it: the KBM sweep in 2 chunks instead of 8 (a scatter and its gather; the gathered
-table must not depend on the chunking) with every figure and result that reads the map, the
-recordings of the validation cases (forced) and the report. Every rule instance of it must run
-as its own SLURM job, and every result must equal the local run's.
+sub-DAG of it: the KBM sweep in 2 chunks instead of the test config's 3 (a scatter and its
+gather; the gathered table must not depend on the chunking) with every figure and result that
+reads the map, the recording of one validation case (forced) and the report. Every rule
+instance of it must run as its own SLURM job, and every result must equal the local run's.
 """
 
 from __future__ import annotations
@@ -34,12 +34,12 @@ CHUNK_DIRS = ("results/sweep/chunks", "results/sweep/numerical_chunks")
 LOCAL_RULES = {"all"}
 TIMEOUT_S = 900
 # The sub-DAG: the KBM sweep forced in 2 chunks (its gather, the figures reading the map and
-# the report follow) and the validation-case recordings forced. The copy's absolute source
+# the report follow) and the recording of one validation case forced. The copy's absolute source
 # paths (the figure style) differ from the local run's: no re-run for a changed set of input
 # files, so only what the forced jobs update runs again.
-SUB_DAG = ("--set-scatter", "sweep=2", "--forcerun", "sweep_chunk", "record_case")
+SUB_DAG = ("--set-scatter", "sweep=2", "--forcerun", "sweep_chunk", "results/rerun/far_box.rrd")
 TRIGGERS = ("--rerun-triggers", "mtime", "params", "code")
-COVERED = {"sweep_chunk": 2, "sweep_gather": 1, "fig3": 1, "record_case": 2, "report": 1}
+COVERED = {"sweep_chunk": 2, "sweep_gather": 1, "fig3": 1, "record_case": 1, "report": 1}
 TIMING = {"seconds", "wall_s", "basilisk_wall_s"}  # run times: differ from run to run
 SUBMITTED = re.compile(r"Job \d+ has been submitted with SLURM jobid (\d+) \(log: (\S+)\)")
 

@@ -124,8 +124,9 @@ def test_figures_and_recordings(run):
     reason="Basilisk not installed (pip install 'dualspin[peer]'): the peer rules are skipped",
 )
 def test_peer_outputs(run):
-    """The pipeline builds each validation case in Basilisk and compares it (short runs)."""
-    for case in ("paper_eq63", "far_box"):
+    """The pipeline builds each peer case in Basilisk and compares it (short runs): a free
+    craft and one spun up by rotor torque with a damped beam."""
+    for case in ("paper_eq63", "spinup_paper"):
         s = json.loads((run / f"results/peer/{case}.json").read_text())
         assert s["initial_mismatch"]["H_norm"] < 1e-14
         assert s["verdict"] == "reproduced", s
