@@ -31,9 +31,31 @@ def robust_spec_files(w):
     }
 
 
+# The screening kernels compiled once per run (numba's disk cache), before the searches of
+# the specs load them.
+rule robust_jit:
+    input:
+        specs=list(ROBUST_SPECS.values()),
+    output:
+        kernels="results/robust/screen_kernels.json",
+    log:
+        "logs/robust/jit.log",
+    benchmark:
+        "logs/benchmarks/robust/jit.tsv"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=10,
+    params:
+        code=PKG_DIGEST,
+    script:
+        "../scripts/robust_jit.py"
+
+
 rule robust_search:
     input:
         unpack(robust_spec_files),
+        kernels="results/robust/screen_kernels.json",
     output:
         search="results/robust/{spec}/search.json",
         candidates="results/robust/{spec}/candidates.parquet",
