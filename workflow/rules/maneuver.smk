@@ -5,6 +5,7 @@
 rule maneuver_spin_up:
     input:
         case=config["case"],
+        kernel="results/validation/batch_kernel.json",
     output:
         paths="results/maneuver/spin_up.parquet",
         curves="results/maneuver/steady_spins.parquet",
@@ -27,6 +28,7 @@ rule maneuver_spin_up:
 rule maneuver_energy_sink:
     input:
         crafts=config["maneuver"]["energy_sink"]["crafts"],
+        kernel="results/validation/batch_kernel.json",
     output:
         series="results/maneuver/energy_sink.parquet",
         rows="results/maneuver/energy_sink.json",
@@ -48,6 +50,7 @@ rule maneuver_energy_sink:
 rule maneuver_resonance:
     input:
         case=config["case"],
+        kernel="results/validation/batch_kernel.json",
     output:
         series="results/maneuver/resonance.parquet",
         rows="results/maneuver/resonance.json",

@@ -2,9 +2,33 @@
 
 
 # The gate: every integrating rule waits for its verdict on the settings it uses.
+# The batch integrator's kernel compiled once per run (numba's disk cache), before the gate
+# and the maneuver studies, which run in parallel at the start of a run, load it.
+rule batch_jit:
+    input:
+        case=config["case"],
+    output:
+        kernel="results/validation/batch_kernel.json",
+    log:
+        "logs/batch_jit.log",
+    benchmark:
+        "logs/benchmarks/batch_jit.tsv"
+    conda:
+        "../envs/pipeline.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=10,
+    params:
+        code=PKG_DIGEST,
+    script:
+        "../scripts/batch_jit.py"
+
+
 rule validate_integrators:
     input:
         cases=list(VALIDATION_CASES.values()),
+        kernel="results/validation/batch_kernel.json",
     output:
         table="results/validation/integrators_gate.csv",
         reference="results/validation/integrator_reference.parquet",
