@@ -1,9 +1,15 @@
-"""Fixtures shared by test modules: one local run of the whole DAG on config/test.yaml."""
+"""Fixtures shared by test modules: one local run of the whole DAG on config/test.yaml.
+
+The run starts with the session's first test when a collected test needs it, in a thread of
+the first worker, so that the DAG runs beside the unit tests instead of after them (the
+workflow tests are collected last); the tests that need it wait for it.
+"""
 
 from __future__ import annotations
 
 import fcntl
 import os
+import threading
 from pathlib import Path
 
 import pytest
@@ -35,12 +41,29 @@ def once_per_run(tmp_path_factory, name: str, make) -> Path:
     return path
 
 
+def _local_run(wd: Path) -> None:
+    copy_workflow(wd)
+    smk(wd)
+
+
 @pytest.fixture(scope="session")
 def workflow_run(tmp_path_factory):
     """A temporary copy of the workflow after a local run on config/test.yaml (read only)."""
+    return once_per_run(tmp_path_factory, "workflow_run", _local_run)
 
-    def make(wd):
-        copy_workflow(wd)
-        smk(wd)
 
-    return once_per_run(tmp_path_factory, "workflow_run", make)
+def _start_in_background(tmp_path_factory) -> None:
+    try:
+        once_per_run(tmp_path_factory, "workflow_run", _local_run)
+    except BaseException:  # the fixture reports the failure to the tests that need it
+        pass
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _local_run_started_early(request, tmp_path_factory):
+    """Start :func:`workflow_run` now, in the background, if a collected test needs it."""
+    first_worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0") == "gw0"
+    if first_worker and any("workflow_run" in item.fixturenames
+                            for item in request.session.items):
+        threading.Thread(target=_start_in_background, args=(tmp_path_factory,),
+                         daemon=True).start()
