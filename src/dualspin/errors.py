@@ -4,6 +4,7 @@ rest on, and the bounded quoting of a bad value in a message."""
 import contextlib
 import reprlib
 import signal
+import sys
 
 QUOTE_CHARS = 60  # the most of a value an error message quotes
 
@@ -118,12 +119,36 @@ def _on_signal(signum, frame):
     raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
 
 
+def raise_if_interrupted() -> None:
+    """Raise the interrupt again if :func:`install_interrupt_handlers` turned a signal into
+    an error that did not stop the run (a library that catches every exception swallowed it):
+    called before outputs are committed, so an interrupted run writes nothing.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        :class:`Terminated` after SIGTERM, KeyboardInterrupt after SIGINT.
+    """
+    if RECEIVED:
+        raise Terminated if signal.SIGTERM in RECEIVED else KeyboardInterrupt
+
+
+def _unraisable(info) -> None:
+    """The interpreter's hook for exceptions it cannot raise (in a weakref callback, e.g.
+    during an import): the interrupt of :func:`_on_signal` dropped there is not printed with
+    a traceback; :func:`raise_if_interrupted` raises it again before outputs are committed."""
+    if not (RECEIVED and isinstance(info.exc_value, KeyboardInterrupt)):
+        sys.__unraisablehook__(info)
+
+
 def install_interrupt_handlers() -> dict:
     """SIGINT raises KeyboardInterrupt and SIGTERM :class:`Terminated`, once: a second
-    signal while the first one's cleanup runs is ignored. Returns the previous handlers
+    signal while the first one's cleanup runs is ignored. An interrupt the interpreter had
+    to drop is raised again by :func:`raise_if_interrupted`. Returns the previous handlers
     (nothing is installed outside the main thread)."""
     previous = {}
     RECEIVED.clear()
+    sys.unraisablehook = _unraisable
     with contextlib.suppress(ValueError):  # not the main thread
         for sig in (signal.SIGINT, signal.SIGTERM):
             if signal.getsignal(sig) is not signal.SIG_IGN:  # a shell's background job

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import yaml
 
-from dualspin.errors import DualspinError, OutOfRange, ParameterError, quote
+from dualspin.errors import DualspinError, OutOfRange, ParameterError, quote, raise_if_interrupted
 
 if TYPE_CHECKING:  # pandas is imported where used, so the command line starts fast
     import pandas as pd
@@ -53,8 +53,9 @@ def atomic_paths(*paths: str | Path) -> Iterator[tuple[Path, ...]]:
     """Yield temporary paths beside ``paths``; rename all of them onto ``paths`` only when
     the block succeeds, so the outputs of one command appear together or not at all.
 
-    On any exception (KeyboardInterrupt included) every temporary ``.part`` file is
-    removed and no target is touched. A write that fails for want of space (ENOSPC, a
+    On any exception (KeyboardInterrupt included), or after an interrupt that a library
+    swallowed (:func:`~dualspin.errors.raise_if_interrupted`), every temporary ``.part`` file
+    is removed and no target is touched. A write that fails for want of space (ENOSPC, a
     quota, a read-only or failing device) becomes one :class:`~dualspin.errors.DualspinError`
     naming the target.
     """
@@ -68,6 +69,7 @@ def atomic_paths(*paths: str | Path) -> Iterator[tuple[Path, ...]]:
             os.close(fd)
             tmps.append(Path(tmp))
         yield tuple(tmps)
+        raise_if_interrupted()
         for tmp in tmps:
             os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the usual permissions
         for tmp, path in zip(tmps, targets, strict=True):
@@ -133,6 +135,7 @@ def staged_dir(out_dir: str | Path, names, optional=()) -> Iterator[Path]:
                 raise
             raise DualspinError(str(exc).replace(f"{stage}{os.sep}", f"{out}{os.sep}")
                                 ) from None
+        raise_if_interrupted()
         missing = [n for n in names if n not in optional and not (stage / n).is_file()]
         if missing:
             raise DualspinError(f"{out}: the command did not write {', '.join(missing)}; "
