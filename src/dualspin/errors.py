@@ -133,6 +133,12 @@ def raise_if_interrupted() -> None:
         raise Terminated if signal.SIGTERM in RECEIVED else KeyboardInterrupt
 
 
+def consume_interrupt() -> None:
+    """Forget the signals received: the caller waited for one as the planned end of a step
+    (serving a recording until Ctrl-C), so the run goes on and commits its outputs."""
+    RECEIVED.clear()
+
+
 def _unraisable(info) -> None:
     """The interpreter's hook for exceptions it cannot raise (in a weakref callback, e.g.
     during an import): the interrupt of :func:`_on_signal` dropped there is not printed with

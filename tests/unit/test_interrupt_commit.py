@@ -60,3 +60,13 @@ def test_an_interrupt_the_interpreter_dropped_is_not_printed(monkeypatch, capsys
     monkeypatch.setattr(errors, "RECEIVED", [])
     errors._unraisable(info(KeyboardInterrupt()))
     assert "KeyboardInterrupt" in capsys.readouterr().err
+
+
+def test_a_consumed_interrupt_commits(tmp_path, monkeypatch):
+    """Serving a recording ends at Ctrl-C by plan: after consume_interrupt the outputs are
+    committed."""
+    monkeypatch.setattr(errors, "RECEIVED", [signal.SIGINT])
+    errors.consume_interrupt()
+    with io.atomic_paths(tmp_path / "x.csv") as (tmp,):
+        tmp.write_text("rows")
+    assert (tmp_path / "x.csv").read_text() == "rows"

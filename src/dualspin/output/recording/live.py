@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import rerun as rr
 
-from dualspin.errors import ParameterError, quote
+from dualspin.errors import ParameterError, consume_interrupt, quote
 
 SPAWN_PORT = 9876  # gRPC port of a viewer started with Live(spawn=True)
 CONNECT_TIMEOUT = 5.0  # [s] for a viewer or server to accept a connection
@@ -115,7 +115,7 @@ class Live:
             while True:
                 time.sleep(0.5)
         except KeyboardInterrupt:
-            pass
+            consume_interrupt()  # the planned end of serving: the outputs are committed
         finally:
             signal.signal(signal.SIGTERM, previous)
 
