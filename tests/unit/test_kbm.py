@@ -543,3 +543,23 @@ def test_initial_constants_reproduce_the_state():
     np.testing.assert_allclose(sol.constants["a"] * np.cos(sol.constants["beta_x"]), acx,
                                rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(b, ini["wz"])
+
+
+def test_compiled_loops_are_keyed_by_the_sources_they_inline(tmp_path):
+    """numba's disk cache keys a loop by its own bytecode and closure, not by what it
+    inlines: each loop holds the digest of the sources it inlines in its closure, so an edit
+    of the coefficients or the generated expressions compiles it again."""
+    import types
+
+    from dualspin.kbm import generated, kernel, screen
+
+    assert kernel.SOURCE_DIGEST == kernel.source_digest(kernel, generated)
+    assert screen.SOURCE_DIGEST == kernel.source_digest(screen, kernel, generated)
+    for loop, digest in ((kernel.loop_for(0), kernel.SOURCE_DIGEST),
+                         (screen._loop_for(0), screen.SOURCE_DIGEST)):
+        assert digest in [cell.cell_contents for cell in loop.__closure__]
+    module = types.SimpleNamespace(__file__=str(tmp_path / "m.py"))
+    (tmp_path / "m.py").write_text("x = 1\n")
+    before = kernel.source_digest(module)
+    (tmp_path / "m.py").write_text("x = 2\n")
+    assert kernel.source_digest(module) != before

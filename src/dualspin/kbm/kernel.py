@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import sys
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
@@ -41,6 +42,20 @@ except ImportError:  # the core install has no numba: numpy path
     numba = None
 
 RMS_KEYS = ("rms_wx", "rms_wy", "rms_wz", "rms_alpha")
+
+
+def source_digest(*modules) -> str:
+    """SHA-256 of the source files of ``modules``: a compiled loop's closure constant.
+
+    numba's disk cache keys a function by its own bytecode and its closure variables, not by
+    the functions it inlines (:func:`coefficients`, :mod:`dualspin.kbm.generated`). A loop
+    that holds the digest of those sources in its closure is compiled again when one of them
+    changes, instead of loading a stale loop from the cache.
+    """
+    h = hashlib.sha256()
+    for module in modules:
+        h.update(Path(module.__file__).read_bytes())
+    return h.hexdigest()
 N_INPUTS = len(PARAMETER_KEYS) + len(INITIAL_KEYS)  # the loop's inputs, 11
 
 
@@ -206,8 +221,12 @@ def loop_for(variant: int):
         fills the five output arrays in place.
     """
 
+    source = SOURCE_DIGEST
+
     def loop(Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order,
              rms_wx, rms_wy, rms_wz, rms_alpha, flags):
+        if len(source) == 0:  # never: keeps the sources' digest in the closure (cache key)
+            return
         for i in range(flags.shape[0]):
             rms_wx[i], rms_wy[i], rms_wz[i], rms_alpha[i], flags[i] = _point(
                 variant, Ix[i], Iy[i], Iz[i], C[i], g[i], eps[i], wx[i], wy[i], wz[i], al[i],
@@ -265,6 +284,9 @@ def compile_loop(loop, signature):
     with _compile_lock():
         return numba.njit(signature, error_model="numpy", nogil=True, cache=True)(loop)
 
+
+#: digest of the sources the map loop inlines (this module and the generated coefficients)
+SOURCE_DIGEST = source_digest(sys.modules[__name__], G)
 
 _compiled = {}
 

@@ -25,17 +25,26 @@ that lower bound is not positive.
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 
 from dualspin.errors import ParameterError
 from dualspin.kbm import generated as G
+from dualspin.kbm import kernel
 from dualspin.kbm.closed_form import (
     MAX_FIRST_ORDER,
     VARIANTS,
     check_inputs,
 )
-from dualspin.kbm.kernel import coefficients, compile_loop, loop_inputs, loop_signature, numba
+from dualspin.kbm.kernel import (
+    coefficients,
+    compile_loop,
+    loop_inputs,
+    loop_signature,
+    numba,
+    source_digest,
+)
 
 #: the terms of Eqs 38-41 as this module reads them: coefficient -> (variable, cos|sin, (m, n))
 #: of Omega_x and Omega_y (the harmonics of Z) and tilde-A; checked against the generated code
@@ -108,8 +117,12 @@ def _bound_point(variant, Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_
 
 
 def _loop_for(variant):
+    source = SOURCE_DIGEST
+
     def loop(Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order, theta, rms_wx,
              flags):
+        if len(source) == 0:  # never: keeps the sources' digest in the closure (cache key)
+            return
         for i in range(flags.shape[0]):
             theta[i], rms_wx[i], flags[i] = _bound_point(
                 variant, Ix[i], Iy[i], Iz[i], C[i], g[i], eps[i], wx[i], wy[i], wz[i], al[i],
@@ -117,6 +130,10 @@ def _loop_for(variant):
 
     return loop
 
+
+#: digest of the sources the screening loop inlines (this module, the map kernel's
+#: coefficients and the generated expressions)
+SOURCE_DIGEST = source_digest(sys.modules[__name__], kernel, G)
 
 _compiled = {}
 
