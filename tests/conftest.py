@@ -1,18 +1,21 @@
-"""Fixtures shared by test modules: one local run of the whole DAG on config/test.yaml.
+"""Fixtures shared by test modules: one local run of the whole DAG on config/test.yaml, and
+the SLURM run of a sub-DAG of it.
 
-The run starts with the session's first test when a collected test needs it, in a thread of
-the first worker, so that the DAG runs beside the unit tests instead of after them (the
-workflow tests are collected last); the tests that need it wait for it.
+Both start with the session's first test when a collected test needs them, one after the
+other in a thread of the first worker, so that they run beside the unit tests instead of
+after them (the workflow tests are collected last); the tests that need them wait for them.
 """
 
 from __future__ import annotations
 
 import fcntl
 import os
+import shutil
 import threading
 from pathlib import Path
 
 import pytest
+from slurm_run import cluster_unavailable, run_sub_dag
 from workflow_run import copy_workflow, smk
 
 
@@ -41,29 +44,61 @@ def once_per_run(tmp_path_factory, name: str, make) -> Path:
     return path
 
 
+PRISTINE = "pristine"  # beside the local run: its copy before any test edits a source in it
+
+
 def _local_run(wd: Path) -> None:
     copy_workflow(wd)
     smk(wd)
+    shutil.copytree(wd, wd.parent / f"{wd.name}.{PRISTINE}", symlinks=True)
+
+
+def _workflow_run(tmp_path_factory) -> Path:
+    return once_per_run(tmp_path_factory, "workflow_run", _local_run)
+
+
+def _slurm_run(tmp_path_factory) -> Path:
+    local = _workflow_run(tmp_path_factory)
+    pristine = local.parent / f"{local.name}.{PRISTINE}"
+    return once_per_run(tmp_path_factory, "slurm_run", lambda dest: run_sub_dag(dest, pristine))
 
 
 @pytest.fixture(scope="session")
 def workflow_run(tmp_path_factory):
-    """A temporary copy of the workflow after a local run on config/test.yaml (read only)."""
-    return once_per_run(tmp_path_factory, "workflow_run", _local_run)
+    """A temporary copy of the workflow after a local run on config/test.yaml (read only;
+    tests may edit a source in it for a dry run and restore it)."""
+    return _workflow_run(tmp_path_factory)
 
 
-def _start_in_background(tmp_path_factory) -> None:
+@pytest.fixture(scope="session")
+def slurm_run(tmp_path_factory):
+    """The sub-DAG re-run through SLURM in a copy of the local run: (workdir, log, start)."""
+    reason = cluster_unavailable()
+    if reason:
+        if os.environ.get("DUALSPIN_SLURM_REQUIRED"):
+            pytest.fail(f"SLURM was brought up for this run but is unusable: {reason}")
+        pytest.skip(reason)
+    path = _slurm_run(tmp_path_factory)
+    return path / "run", (path / "log.txt").read_text(), float((path / "start.txt").read_text())
+
+
+def _start_in_background(tmp_path_factory, slurm: bool) -> None:
     try:
-        once_per_run(tmp_path_factory, "workflow_run", _local_run)
-    except BaseException:  # the fixture reports the failure to the tests that need it
+        _workflow_run(tmp_path_factory)
+        if slurm:
+            _slurm_run(tmp_path_factory)
+    except BaseException:  # the fixtures report the failure to the tests that need them
         pass
 
 
 @pytest.fixture(scope="session", autouse=True)
-def _local_run_started_early(request, tmp_path_factory):
-    """Start :func:`workflow_run` now, in the background, if a collected test needs it."""
-    first_worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0") == "gw0"
-    if first_worker and any("workflow_run" in item.fixturenames
-                            for item in request.session.items):
-        threading.Thread(target=_start_in_background, args=(tmp_path_factory,),
+def _shared_runs_started_early(request, tmp_path_factory):
+    """Start :func:`workflow_run` (then :func:`slurm_run`) now, in the background, if a
+    collected test needs it."""
+    def needed(name):
+        return any(name in item.fixturenames for item in request.session.items)
+
+    if os.environ.get("PYTEST_XDIST_WORKER", "gw0") == "gw0" and needed("workflow_run"):
+        slurm = needed("slurm_run") and cluster_unavailable() is None
+        threading.Thread(target=_start_in_background, args=(tmp_path_factory, slurm),
                          daemon=True).start()

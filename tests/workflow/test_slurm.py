@@ -3,59 +3,32 @@
 Needs a running cluster (ci/slurm-up.sh starts a single-node one; .ci/run does so and sets
 DUALSPIN_SLURM_REQUIRED, which turns a missing cluster from a skip into a failure).
 
-The SLURM run starts from a copy of the one local run of the test session (the
-``workflow_run`` fixture, also the reference its outputs are compared with) and re-runs a
-sub-DAG of it: the KBM sweep in 2 chunks instead of the test config's 3 (a scatter and its
-gather; the gathered table must not depend on the chunking) with every figure and result that
-reads the map, the recording of one validation case (forced) and the report. Every rule
-instance of it must run as its own SLURM job, and every result must equal the local run's.
+The SLURM run (``slurm_run``, :mod:`slurm_run`) starts from a copy of the one local run of the
+test session (``workflow_run``, also the reference its outputs are compared with) and re-runs
+a sub-DAG of it. Every rule instance of it must run as its own SLURM job, and every result
+must equal the local run's.
 """
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-import os
 import re
-import shutil
 import subprocess
-import time
 from collections import Counter
 from pathlib import Path
 
 import pandas as pd
 import pytest
 from rerun.chunk import RrdReader
+from slurm_run import SUB_DAG, SUBMITTED
 from workflow_run import smk
 
 RESULTS = ("results", "paper_figures")
 CHUNK_DIRS = ("results/sweep/chunks", "results/sweep/numerical_chunks")
 LOCAL_RULES = {"all"}
-TIMEOUT_S = 900
-# The sub-DAG: the KBM sweep forced in 2 chunks (its gather, the figures reading the map and
-# the report follow) and the recording of one validation case forced. The copy's absolute source
-# paths (the figure style) differ from the local run's: no re-run for a changed set of input
-# files, so only what the forced jobs update runs again.
-SUB_DAG = ("--set-scatter", "sweep=2", "--forcerun", "sweep_chunk", "results/rerun/far_box.rrd")
-TRIGGERS = ("--rerun-triggers", "mtime", "params", "code")
 COVERED = {"sweep_chunk": 2, "sweep_gather": 1, "fig3": 1, "record_case": 1, "report": 1}
 TIMING = {"seconds", "wall_s", "basilisk_wall_s"}  # run times: differ from run to run
-SUBMITTED = re.compile(r"Job \d+ has been submitted with SLURM jobid (\d+) \(log: (\S+)\)")
-
-
-def cluster_unavailable() -> str | None:
-    """Why no SLURM cluster can run the test here, or None if one can."""
-    if importlib.util.find_spec("snakemake_executor_plugin_slurm") is None:
-        return "snakemake-executor-plugin-slurm is not installed (pip install -e '.[test]')"
-    if shutil.which("sinfo") is None:
-        return "SLURM is not installed (no sinfo); as root, ci/slurm-up.sh installs and starts it"
-    res = subprocess.run(["sinfo", "-h", "-o", "%T"], capture_output=True, text=True)
-    if res.returncode != 0:
-        return f"no SLURM controller answers: {res.stderr.strip()[:200]}"
-    if not {"idle", "mixed", "allocated"} & set(res.stdout.split()):
-        return f"no SLURM node is up (sinfo states: {res.stdout.split()})"
-    return None
 
 
 def jobcomp_states() -> dict[str, str] | None:
@@ -73,35 +46,6 @@ def job_stats(log: str) -> Counter:
     table = log[log.index("Job stats:") :].split("\n\n")[0]
     rows = (line.split() for line in table.splitlines()[3:])
     return Counter({r[0]: int(r[1]) for r in rows if len(r) == 2 and r[0] != "total"})
-
-
-@pytest.fixture(scope="module")
-def slurm_run(tmp_path_factory, workflow_run):
-    """The sub-DAG re-run through SLURM in a copy of the local run: (workdir, log, start)."""
-    reason = cluster_unavailable()
-    if reason:
-        if os.environ.get("DUALSPIN_SLURM_REQUIRED"):
-            pytest.fail(f"SLURM was brought up for this run but is unusable: {reason}")
-        pytest.skip(reason)
-    wd = tmp_path_factory.mktemp("slurm") / "run"
-    shutil.copytree(workflow_run, wd, symlinks=True)  # outputs, logs and Snakemake's records
-    args = ["--executor", "slurm", "--workflow-profile", str(wd / "profiles/slurm"), *SUB_DAG]
-    args += TRIGGERS
-    args += ["--jobs", "4", "--slurm-init-seconds-before-status-checks", "2"]
-    args += ["--seconds-between-status-checks", "1", "--slurm-keep-successful-logs"]
-    start = time.time()
-    try:
-        res = smk(wd, *args, check=False, timeout=TIMEOUT_S)
-    except subprocess.TimeoutExpired as exc:
-        log = exc.stderr or b""
-        log = log.decode() if isinstance(log, bytes) else log
-        ids = [m.group(1) for m in SUBMITTED.finditer(log)]
-        subprocess.run(["scancel", *ids], check=False)
-        pytest.fail(f"SLURM run did not finish in {TIMEOUT_S} s: {log[-3000:]}")
-    log = res.stdout + res.stderr
-    assert res.returncode == 0, log[-5000:]
-    print(f"SLURM run of the sub-DAG: {time.time() - start:.0f} s wall")
-    return wd, log, start
 
 
 @pytest.mark.slow  # a SLURM run and a local DAG run
