@@ -15,6 +15,7 @@ rule design:
         "logs/design/{case}.log",
     benchmark:
         "logs/benchmarks/design/{case}.tsv"
+    priority: 1  # long and on 2 threads: started early, not last
     conda:
         "../envs/pipeline.yaml"
     threads: 2

@@ -37,6 +37,7 @@ rule validate_integrators:
         "logs/validate_integrators.log",
     benchmark:
         "logs/benchmarks/validate_integrators.tsv"
+    priority: 1  # the gate of every integrating rule: first
     conda:
         "../envs/pipeline.yaml"
     threads: 1
@@ -67,6 +68,7 @@ rule integrator_study:
         "logs/integrator_study.log",
     benchmark:
         "logs/benchmarks/integrator_study.tsv"
+    priority: 1  # long (~1 min on one core): started early
     conda:
         "../envs/pipeline.yaml"
     threads: 1
