@@ -55,6 +55,7 @@ rule derive_kbm:
         "logs/derive_kbm.log",
     benchmark:
         "logs/benchmarks/derive_kbm.tsv"
+    priority: 1  # long (sympy), at the head of the errata, claims and report: first
     conda:
         "../envs/pipeline.yaml"
     threads: 1
