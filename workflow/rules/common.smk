@@ -4,6 +4,8 @@ import os
 import sys
 from pathlib import Path
 
+import yaml
+
 from snakemake.utils import validate
 
 from dualspin.errors import ParameterError
@@ -206,3 +208,33 @@ STAGE_DIRS = {
 
 def stage_outputs(stage):
     return [p for p in ALL_OUTPUTS if p.startswith(STAGE_DIRS[stage])]
+
+
+# The design specs of the robust design tool (robust.smk).
+ROBUST = config["robust_design"]
+ROBUST_SPECS = {Path(p).stem: p for p in ROBUST["specs"]}
+ROBUST_CHUNKS = range(1, ROBUST["chunks"] + 1)
+
+
+def _check_specs():
+    """Read and validate every design spec the config names; stop before any job starts."""
+    from dualspin.analysis.robust import load_spec, with_confirm_samples
+
+    for i, path in enumerate(ROBUST["specs"]):
+        try:
+            with_confirm_samples(load_spec(path), ROBUST["confirm_samples"] or None)
+        except ParameterError as exc:
+            _stop(f"config robust_design.specs[{i}]: design spec {path}: {exc}")
+
+
+_check_specs()
+
+
+def robust_spec_files(w):
+    """The spec and the base case it names (relative to the spec's directory)."""
+    spec = ROBUST_SPECS[w.spec]
+    base = Path(yaml.safe_load(Path(spec).read_text())["base"])
+    return {
+        "spec": spec,
+        "base": str(base if base.is_absolute() else Path(spec).parent / base),
+    }

@@ -1,34 +1,5 @@
 # The robust design tool on each design spec: closed-form search -> full-equation
 # confirmation in scatter chunks -> verdicts, figures, recording and design.json.
-import yaml
-
-ROBUST = config["robust_design"]
-ROBUST_SPECS = {Path(p).stem: p for p in ROBUST["specs"]}
-ROBUST_CHUNKS = range(1, ROBUST["chunks"] + 1)
-
-
-def _check_specs():
-    """Read and validate every design spec the config names; stop before any job starts."""
-    from dualspin.analysis.robust import load_spec, with_confirm_samples
-
-    for i, path in enumerate(ROBUST["specs"]):
-        try:
-            with_confirm_samples(load_spec(path), ROBUST["confirm_samples"] or None)
-        except ParameterError as exc:
-            _stop(f"config robust_design.specs[{i}]: design spec {path}: {exc}")
-
-
-_check_specs()
-
-
-def robust_spec_files(w):
-    """The spec and the base case it names (relative to the spec's directory)."""
-    spec = ROBUST_SPECS[w.spec]
-    base = Path(yaml.safe_load(Path(spec).read_text())["base"])
-    return {
-        "spec": spec,
-        "base": str(base if base.is_absolute() else Path(spec).parent / base),
-    }
 
 
 # The screening kernels compiled once per run (numba's disk cache), before the searches of
@@ -42,6 +13,8 @@ rule robust_jit:
         "logs/robust/jit.log",
     benchmark:
         "logs/benchmarks/robust/jit.tsv"
+    conda:
+        "../envs/pipeline.yaml"
     threads: 1
     resources:
         mem_mb=500,
@@ -63,6 +36,8 @@ rule robust_search:
         "logs/robust/{spec}_search.log",
     benchmark:
         "logs/benchmarks/robust/{spec}_search.tsv"
+    conda:
+        "../envs/pipeline.yaml"
     threads: 1
     resources:
         mem_mb=2000,
@@ -85,6 +60,8 @@ rule robust_confirm:
         "logs/robust/{spec}_confirm_{i}_of_{n}.log",
     benchmark:
         "logs/benchmarks/robust/{spec}_confirm_{i}_of_{n}.tsv"
+    conda:
+        "../envs/pipeline.yaml"
     threads: 1
     resources:
         mem_mb=2000,
@@ -122,6 +99,8 @@ rule robust_design:
         "logs/robust/{spec}_design.log",
     benchmark:
         "logs/benchmarks/robust/{spec}_design.tsv"
+    conda:
+        "../envs/pipeline.yaml"
     threads: 1
     resources:
         mem_mb=2000,
