@@ -114,6 +114,7 @@ DELAYS = sorted(round(_RNG.uniform(0.0, 2.5), 3) for _ in range(6))  # imports t
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 @pytest.mark.parametrize("delay", DELAYS)
+@pytest.mark.slow  # 12 real runs, each signalled up to 2.5 s after its start
 def test_signal_at_any_moment(sig, delay, tmp_path):
     """From the first imports to the integration: exit 130 (SIGINT) or 143 (SIGTERM), one
     line, no traceback, no file left (not even a .part)."""

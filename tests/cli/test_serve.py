@@ -23,6 +23,8 @@ PAPER = REPO / "config/cases/paper_eq63.yaml"
 ENV = {**os.environ, "PYTHONPATH": str(REPO / "src"), "CI": "1"}
 ENTITY = "/omega_bar/x/numerical"
 
+pytestmark = pytest.mark.slow  # real-time runs served over gRPC, stopped by signals
+
 
 def _free_port() -> int:
     with socket.socket() as s:
