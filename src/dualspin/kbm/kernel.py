@@ -19,13 +19,12 @@ from __future__ import annotations
 import hashlib
 import math
 import sys
-import tempfile
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
 from dualspin.errors import ParameterError
+from dualspin.jit import compile_lock
 from dualspin.kbm import generated as G
 from dualspin.kbm.closed_form import (
     INITIAL_KEYS,
@@ -235,33 +234,6 @@ def loop_for(variant: int):
     return loop
 
 
-@contextmanager
-def _compile_lock():
-    """An exclusive lock held while a loop is compiled or loaded from the disk cache.
-
-    On a file named after this package's directory (numba caches in its ``__pycache__``), so
-    that a second process waits for the first one's compile and then loads it from the cache
-    instead of compiling the same loop again. No lock where ``fcntl`` (POSIX) or the file is
-    not available.
-    """
-    key = hashlib.sha256(str(Path(__file__).resolve().parents[1]).encode()).hexdigest()[:16]
-    try:
-        import fcntl
-
-        handle = open(Path(tempfile.gettempdir()) / f"dualspin-numba-{key}.lock", "a")
-    except (ImportError, OSError):  # not POSIX, or no writable temporary directory
-        handle = None
-    if handle is None:
-        yield
-        return
-    with handle:
-        fcntl.flock(handle, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(handle, fcntl.LOCK_UN)
-
-
 def compile_loop(loop, signature):
     """A loop compiled by numba for one signature only, through the disk cache.
 
@@ -281,7 +253,7 @@ def compile_loop(loop, signature):
         With the one overload of ``signature``; arguments of other types raise ``TypeError``
         instead of compiling another copy.
     """
-    with _compile_lock():
+    with compile_lock():
         return numba.njit(signature, error_model="numpy", nogil=True, cache=True)(loop)
 
 

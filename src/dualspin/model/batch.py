@@ -32,6 +32,7 @@ import numpy as np
 from scipy.integrate import DOP853
 
 from dualspin.errors import DualspinError, ParameterError, is_integer, is_number, missing_extra
+from dualspin.jit import compile_lock
 from dualspin.model import eom
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import omega_z_prime
@@ -396,9 +397,13 @@ def solve_batch(params, y0, t_eval, rtol: float = 1e-10, atol: float = 1e-12,
     numba.set_num_threads(threads or previous)
     # trajectories differ in cost (gamma, rates, a shared machine): hand them out one by one
     chunksize = numba.set_parallel_chunksize(1)
+    args = (params, y0, t, until, float(rtol), float(atol), max_steps, out, status, n_steps,
+            nfev)
+    if not _kernel.signatures:  # compiled, or loaded from the disk cache, once between processes
+        with compile_lock():
+            _kernel.compile(tuple(numba.typeof(a) for a in args))
     try:
-        compiled_for = _kernel(params, y0, t, until, float(rtol), float(atol), max_steps, out,
-                               status, n_steps, nfev)
+        compiled_for = _kernel(*args)
     finally:
         numba.set_parallel_chunksize(chunksize)
         numba.set_num_threads(previous)
