@@ -29,13 +29,13 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from datetime import UTC, datetime
 from pathlib import Path
 
+from fresh_clone import LoadSampler, clean_env
+
 ROOT = Path(__file__).resolve().parents[1]
-SAMPLE_S = 10.0
 GOAL_S = 90.0  # python3 bootstrap.py docs from a fresh clone, on this 2-core machine
 # Sphinx's phase banners (sphinx 9, English locale), in build order; "writing output..." is
 # printed once before reading too (the message catalogues), so the write phase starts at its
@@ -50,34 +50,6 @@ PHASES = {
 # myst-nb: "<path>/docs/tutorials/design.md: Executed notebook in 13.80 seconds [mystnb]";
 # docs/_ext/parallel_notebooks.py: "tutorials/design: Executed notebook in 13.80 seconds"
 EXECUTED = re.compile(r"([^\s:]+?)(?:\.md|\.ipynb)?: Executed notebook in ([\d.]+) seconds")
-
-
-class LoadSampler(threading.Thread):
-    """The 1-minute load average every ``SAMPLE_S`` seconds until stopped."""
-
-    def __init__(self):
-        super().__init__(daemon=True)
-        self.samples: list[float] = []
-        self._stop_event = threading.Event()
-
-    def run(self):
-        while not self._stop_event.wait(SAMPLE_S):
-            self.samples.append(os.getloadavg()[0])
-
-    def stop(self) -> list[float]:
-        self._stop_event.set()
-        self.join()
-        return self.samples
-
-
-def clean_env() -> dict[str, str]:
-    """This environment without the caller's virtual environment or source path."""
-    env = {k: v for k, v in os.environ.items() if k not in ("VIRTUAL_ENV", "PYTHONPATH")}
-    venv = os.environ.get("VIRTUAL_ENV")
-    if venv:
-        parts = env.get("PATH", "").split(os.pathsep)
-        env["PATH"] = os.pathsep.join(p for p in parts if not p.startswith(venv))
-    return env
 
 
 def timed_lines(cmd: list[str], cwd: Path, env: dict) -> tuple[int, float, list[tuple[float, str]]]:

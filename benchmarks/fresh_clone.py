@@ -57,7 +57,7 @@ class LoadSampler(threading.Thread):
         return self.samples
 
 
-def _env() -> dict[str, str]:
+def clean_env() -> dict[str, str]:
     """This environment without the caller's virtual environment or source path."""
     env = {k: v for k, v in os.environ.items() if k not in ("VIRTUAL_ENV", "PYTHONPATH")}
     venv = os.environ.get("VIRTUAL_ENV")
@@ -108,7 +108,7 @@ def measure(command: str, ref: str, configfile: str | None, keep: bool) -> dict:
     sampler.start()
     t0 = time.monotonic()
     started = datetime.now(UTC)
-    res = subprocess.run(cmd, cwd=clone, env=_env(), capture_output=True, text=True)
+    res = subprocess.run(cmd, cwd=clone, env=clean_env(), capture_output=True, text=True)
     wall = time.monotonic() - t0
     samples = sampler.stop()
     load_after = list(os.getloadavg())

@@ -3,9 +3,11 @@
 import copy
 import importlib.util
 import json
+import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "benchmarks"))  # docs_build imports fresh_clone, its neighbour
 SPEC = importlib.util.spec_from_file_location("docs_build", ROOT / "benchmarks" / "docs_build.py")
 docs_build = importlib.util.module_from_spec(SPEC)
 SPEC.loader.exec_module(docs_build)
