@@ -23,7 +23,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import re
 import shutil
 import subprocess
@@ -33,7 +32,7 @@ import time
 from datetime import UTC, datetime
 from pathlib import Path
 
-from fresh_clone import LoadSampler, clean_env
+from fresh_clone import LoadSampler, clean_env, machine_fields
 
 ROOT = Path(__file__).resolve().parents[1]
 GOAL_S = 90.0  # python3 bootstrap.py docs from a fresh clone, on this 2-core machine
@@ -158,18 +157,7 @@ def measure(ref: str, keep: bool, extra: list[str]) -> dict:
         "setup_returncode": setup_rc,
         "html_pages": pages,
         **phases(lines, wall),
-        "load_average_before": [round(x, 2) for x in load_before],
-        "load_average_after": [round(x, 2) for x in load_after],
-        "load_1min_during": {
-            "mean": round(sum(samples) / len(samples), 2) if samples else None,
-            "max": round(max(samples), 2) if samples else None,
-            "samples": len(samples),
-        },
-        "cpu_count": os.cpu_count(),
-        "niceness": os.nice(0),  # the build ran at this nice level (shared machine)
-        "platform": platform.platform(),
-        "uv_cache": uv_cache,
-        "log": str(log_path),
+        **machine_fields(load_before, load_after, samples, uv_cache, log_path),
     }
     if not keep:
         shutil.rmtree(base, ignore_errors=True)

@@ -57,6 +57,26 @@ class LoadSampler(threading.Thread):
         return self.samples
 
 
+def machine_fields(load_before, load_after, samples, uv_cache: bool, log_path) -> dict:
+    """The entry fields that describe the machine while a command ran: the load average
+    before and after, the 1-minute load sampled during, cores, nice level (the command's is
+    this process's), platform, whether uv's wheel cache existed, and the log's path."""
+    return {
+        "load_average_before": [round(x, 2) for x in load_before],
+        "load_average_after": [round(x, 2) for x in load_after],
+        "load_1min_during": {
+            "mean": round(sum(samples) / len(samples), 2) if samples else None,
+            "max": round(max(samples), 2) if samples else None,
+            "samples": len(samples),
+        },
+        "cpu_count": os.cpu_count(),
+        "niceness": os.nice(0),
+        "platform": platform.platform(),
+        "uv_cache": uv_cache,
+        "log": str(log_path),
+    }
+
+
 def clean_env() -> dict[str, str]:
     """This environment without the caller's virtual environment or source path."""
     env = {k: v for k, v in os.environ.items() if k not in ("VIRTUAL_ENV", "PYTHONPATH")}
@@ -121,18 +141,7 @@ def measure(command: str, ref: str, configfile: str | None, keep: bool) -> dict:
         "started_utc": started.strftime("%Y-%m-%dT%H:%M:%SZ"),
         "wall_s": round(wall, 1),
         "returncode": res.returncode,
-        "load_average_before": [round(x, 2) for x in load_before],
-        "load_average_after": [round(x, 2) for x in load_after],
-        "load_1min_during": {
-            "mean": round(sum(samples) / len(samples), 2) if samples else None,
-            "max": round(max(samples), 2) if samples else None,
-            "samples": len(samples),
-        },
-        "cpu_count": os.cpu_count(),
-        "niceness": os.nice(0),  # the command ran at this nice level (shared machine)
-        "platform": platform.platform(),
-        "uv_cache": uv_cache,
-        "log": str(log_path),
+        **machine_fields(load_before, load_after, samples, uv_cache, log_path),
     }
     if command == "ci":
         entry.update(_pytest_summary(log))
