@@ -26,6 +26,7 @@ ROOT = DOCS.parent
 GENERATED = DOCS / "_generated"  # git-ignored; rewritten on every build
 sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(DOCS / "_ext"))  # this site's own extensions
+sys.path.insert(0, str(ROOT / "benchmarks"))  # the timers whose JSON pages render (they share code)
 
 import dualspin  # noqa: E402
 from dualspin import configdoc  # noqa: E402
