@@ -230,11 +230,13 @@ def _check_specs():
 _check_specs()
 
 
-def robust_spec_files(w):
-    """The spec and the base case it names (relative to the spec's directory)."""
-    spec = ROBUST_SPECS[w.spec]
+def spec_base(spec):
+    """The base case file a design spec names (relative to the spec's directory)."""
     base = Path(yaml.safe_load(Path(spec).read_text())["base"])
-    return {
-        "spec": spec,
-        "base": str(base if base.is_absolute() else Path(spec).parent / base),
-    }
+    return str(base if base.is_absolute() else Path(spec).parent / base)
+
+
+def robust_spec_files(w):
+    """The spec and the base case it names."""
+    spec = ROBUST_SPECS[w.spec]
+    return {"spec": spec, "base": spec_base(spec)}

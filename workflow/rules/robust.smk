@@ -7,6 +7,7 @@
 rule robust_jit:
     input:
         specs=list(ROBUST_SPECS.values()),
+        bases=[spec_base(p) for p in ROBUST_SPECS.values()],
     output:
         kernels="results/robust/screen_kernels.json",
     log:
