@@ -23,7 +23,7 @@ def once_per_run(tmp_path_factory, name: str, make) -> Path:
     """``make(path)`` run once per test run, shared by every pytest-xdist worker of the run.
 
     The first worker to ask builds ``path`` under a file lock; the others wait for it and
-    reuse it (or fail with the same message if building it failed).
+    reuse it (or fail with the whole message if building it failed).
     """
     root = tmp_path_factory.getbasetemp()
     if os.environ.get("PYTEST_XDIST_WORKER"):
@@ -40,7 +40,7 @@ def once_per_run(tmp_path_factory, name: str, make) -> Path:
                 raise
             done.write_text("ok")
     if done.read_text() != "ok":
-        pytest.fail(f"{name} failed in another worker: {done.read_text()[:3000]}")
+        pytest.fail(f"{name} failed: {done.read_text()[len('failed: '):]}")
     return path
 
 

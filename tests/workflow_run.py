@@ -11,6 +11,14 @@ REPO = Path(__file__).resolve().parents[1]
 COPY = ("Snakefile", "workflow", "config", "src", "profiles")
 
 
+def failure(log: str, size: int = 6000) -> str:
+    """The part of a Snakemake log that says why the run failed: from the first failed job
+    (``Error in rule``, with its log file's text) on, else the log's end."""
+    start = log.find("Error in rule")
+    part = log[max(start - 600, 0):] if start >= 0 else log[-size:]
+    return part[:size]
+
+
 def copy_workflow(dest: Path) -> Path:
     for name in COPY:
         src = REPO / name
@@ -40,5 +48,5 @@ def smk(wd: Path, *args, configfile: str | None = "config/test.yaml", check=True
         cmd += ["--configfile", str(wd / configfile)]
     res = subprocess.run(cmd, capture_output=True, text=True, cwd=wd, timeout=timeout)
     if check:
-        assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-5000:]
+        assert res.returncode == 0, failure(res.stdout + res.stderr)
     return res

@@ -210,6 +210,20 @@ def _limits(parent: Path) -> tuple[int, int]:
         here = here.parent
 
 
+def _arrow_files():
+    """Arrow's own local file system, for Parquet.
+
+    Given a bare path, pandas opens a Python file object and Arrow's I/O threads read and
+    write through it, taking the GIL. A thread of that pool that still wants the GIL while
+    the interpreter exits is ended by the interpreter inside Arrow's C++ code, which aborts
+    the process (``terminate called without an active exception``) after the work is done.
+    With Arrow's file system no Arrow thread calls into Python.
+    """
+    import pyarrow.fs
+
+    return pyarrow.fs.LocalFileSystem()
+
+
 def check_table_suffix(path: str | Path, key: str = "path") -> Path:
     path = Path(path)
     if path.suffix not in TABLE_SUFFIXES:
@@ -223,7 +237,7 @@ def save_table(df: pd.DataFrame, tmp: str | Path, suffix: str) -> None:
     if suffix == ".csv":
         df.to_csv(tmp, index=False, float_format="%.17g")
     else:
-        df.to_parquet(tmp, index=False)
+        df.to_parquet(str(tmp), index=False, filesystem=_arrow_files())
 
 
 def write_table(df: pd.DataFrame, path: str | Path, key: str = "path") -> None:
@@ -246,7 +260,11 @@ def read_table(path: str | Path) -> pd.DataFrame:
 
     path = Path(path)
     try:
-        return pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
+        if path.is_dir():  # Arrow would read it as a data set of its files
+            raise IsADirectoryError(errno.EISDIR, "a directory, not a table file")
+        if path.suffix == ".parquet":
+            return pd.read_parquet(str(path), filesystem=_arrow_files())
+        return pd.read_csv(path)
     except FileNotFoundError:
         raise DualspinError(f"{path}: no such file") from None
     except Exception as exc:  # noqa: BLE001 (pyarrow, pandas and OS errors alike)

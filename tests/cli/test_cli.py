@@ -17,6 +17,7 @@ import yaml
 
 from dualspin import DualspinError, kbm, load_case
 from dualspin.cli import main
+from dualspin.io import read_table
 
 REPO = Path(__file__).resolve().parents[2]
 PAPER = REPO / "config/cases/paper_eq63.yaml"
@@ -69,7 +70,7 @@ def test_simulate_writes_recording(tmp_path):
     out, rrd = tmp_path / "traj.parquet", tmp_path / "traj.rrd"
     args = ["simulate", str(PAPER), "--t-end", "3", "--dt", "0.01", "--out", str(out)]
     assert main([*args, "--rrd", str(rrd)]) == 0
-    df = pd.read_parquet(out)
+    df = read_table(out)
     assert {"nutation_deg", "pointing_deg"} <= set(df.columns)
     _, wx = read_scalar_series(rrd, "/omega_bar/x/numerical")
     assert np.allclose(wx, df.wx_bar, rtol=0, atol=1e-12)

@@ -18,6 +18,7 @@ import pandas as pd
 import pytest
 
 from dualspin.analysis import curves, validation
+from dualspin.io import write_table
 from dualspin.output import badges, report
 from dualspin.output import claims as C
 from dualspin.verdict import CLAIM_VERDICTS, Verdict
@@ -314,7 +315,7 @@ def _write(res: dict, root: Path) -> dict:
             continue
         if isinstance(value, pd.DataFrame):
             path = root / f"{name}.parquet"
-            value.to_parquet(path, index=False)
+            write_table(value, path)
         else:
             path = root / f"{name}.json"
             path.write_text(json.dumps(value))

@@ -6,12 +6,12 @@ import json
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import pytest
 
 from dualspin import kbm, load_case
 from dualspin.analysis import design as D
 from dualspin.cli import main
+from dualspin.io import read_table
 from dualspin.model.integrate import time_grid
 from dualspin.model.scaling import barred, barred_initial
 from dualspin.verdict import CHECK_VERDICTS
@@ -96,7 +96,7 @@ def test_design_paper_case_minimum_on_k1_0_confirmed(paper_design):
     assert near["basin"]["min_rise"] > 0 and near["basin"]["radius"] == 0.05
     for name in ("design.pdf", "design.png", "design_grid.parquet", "design_best.rrd"):
         assert (paper_design / name).stat().st_size > 0
-    grid = pd.read_parquet(paper_design / "design_grid.parquet")
+    grid = read_table(paper_design / "design_grid.parquet")
     assert len(grid) == 49 and set(D.OBJECTIVES) <= set(grid.columns)
     assert res["best"]["rms_wx"]["verdict"] in CHECK_VERDICTS
 
@@ -121,9 +121,9 @@ def test_map_writes_figures_and_tables(tmp_path):
     for name in ("fig3.png", "fig4.pdf", "fig_validity.png", "kbm_map.parquet",
                  "numerical_map.parquet", "minimum.json", "map.json"):
         assert (out / name).stat().st_size > 0
-    num = pd.read_parquet(out / "numerical_map.parquet")
+    num = read_table(out / "numerical_map.parquet")
     assert len(num) == 4 and np.all(np.isfinite(num.err_improved))
-    assert len(pd.read_parquet(out / "kbm_map.parquet")) == 49
+    assert len(read_table(out / "kbm_map.parquet")) == 49
 
 
 @pytest.mark.parametrize(

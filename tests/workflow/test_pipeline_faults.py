@@ -20,6 +20,8 @@ import pandas as pd
 import pytest
 from workflow_run import copy_workflow
 
+from dualspin.io import read_table
+
 pytestmark = pytest.mark.slow  # runs the DAG
 
 TARGET = "results/maneuver/claims.json"  # four small jobs, no integrator gate, no numba map
@@ -58,7 +60,7 @@ def _wait_for(condition, proc, what: str, timeout: float = 300) -> None:
 
 
 def _read(path: Path):
-    return pd.read_parquet(path) if path.suffix == ".parquet" else json.loads(path.read_text())
+    return read_table(path) if path.suffix == ".parquet" else json.loads(path.read_text())
 
 
 def _assert_same_outputs(wd: Path, reference: Path) -> None:

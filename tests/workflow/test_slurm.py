@@ -24,6 +24,8 @@ from rerun.chunk import RrdReader
 from slurm_run import SUB_DAG, SUBMITTED
 from workflow_run import smk
 
+from dualspin.io import read_table
+
 RESULTS = ("results", "paper_figures")
 CHUNK_DIRS = ("results/sweep/chunks", "results/sweep/numerical_chunks")
 LOCAL_RULES = {"all"}
@@ -148,8 +150,7 @@ def test_outputs_equal_the_local_run(slurm_run, workflow_run):
     for name in sorted(names):
         a, b = workflow_run / name, wd / name
         if name.endswith((".parquet", ".csv")):
-            read = pd.read_parquet if name.endswith(".parquet") else pd.read_csv
-            ta, tb = (read(p).drop(columns=TIMING, errors="ignore") for p in (a, b))
+            ta, tb = (read_table(p).drop(columns=TIMING, errors="ignore") for p in (a, b))
             pd.testing.assert_frame_equal(ta, tb, check_exact=False, rtol=1e-12)
         elif name.endswith(".json"):
             assert _same_json(json.loads(a.read_text()), json.loads(b.read_text())), name

@@ -20,6 +20,8 @@ import pandas as pd
 import pytest
 from workflow_run import smk
 
+from dualspin.io import read_table
+
 pytestmark = pytest.mark.slow  # runs the DAG
 
 
@@ -46,7 +48,7 @@ def test_derivation_outputs(run):
 
 
 def test_sweep_outputs(run):
-    df = pd.read_parquet(run / "results/sweep/kbm_map.parquet")
+    df = read_table(run / "results/sweep/kbm_map.parquet")
     assert len(df) == 7 * 7 * 2 * 3  # k1 x k2 x shape models x variants
     ok = df["flags"] == ""
     assert ok.any() and df.loc[ok, "rms_wx"].gt(0).all()
@@ -56,7 +58,7 @@ def test_sweep_outputs(run):
     assert np.allclose(df.gamma, np.sqrt(523.0 / (wzp**2 * df.Iy)), rtol=1e-12)
     minimum = json.loads((run / "results/sweep/minimum.json").read_text())
     assert minimum["paper"] == {"k2": -0.25, "inertia": [26.5, 21.2, 21.2]}
-    num = pd.read_parquet(run / "results/sweep/numerical_map.parquet")
+    num = read_table(run / "results/sweep/numerical_map.parquet")
     # only the near-singular band at the gamma = 1 resonance is masked
     assert len(num) == 9 and set(num["status"]) <= {"", "near_singular"}
     assert ((num.gamma - 1).abs()[num["status"] != ""] < 0.05).all()
@@ -86,7 +88,7 @@ def test_figures_and_recordings(run):
             assert (run / f"paper_figures/fig{n}.{ext}").stat().st_size > 5000
     from dualspin.output.recording import read_scalar_series
 
-    pc = pd.read_parquet(run / "results/validation/comparison_paper_eq63_long.parquet")
+    pc = read_table(run / "results/validation/comparison_paper_eq63_long.parquet")
     tau, wx = read_scalar_series(run / "results/rerun/paper_eq63.rrd", "/omega_bar/x/numerical")
     assert len(wx) == len(pc)
     assert np.allclose(wx, pc.wx_bar_numerical, rtol=0, atol=1e-12)
@@ -112,7 +114,7 @@ def test_peer_outputs(run):
         assert s["initial_mismatch"]["H_norm"] < 1e-14
         assert s["verdict"] == "reproduced", s
         assert s["max_rate_diff"] <= s["target"]
-        diff = pd.read_parquet(run / f"results/peer/{case}_diff.parquet")
+        diff = read_table(run / f"results/peer/{case}_diff.parquet")
         assert np.abs(diff["d_omega_x"]).max() == pytest.approx(s["max_abs"]["omega_x"])
     assert (run / "results/figures/fig_peer.png").stat().st_size > 10_000
 

@@ -14,14 +14,14 @@ import pandas as pd
 from _common import script_log
 
 from dualspin.analysis.validation import integrator_convergence, require, verdict
-from dualspin.io import write_table
+from dualspin.io import read_table, write_table
 from dualspin.model.integrate import Integrator
 from dualspin.model.parameters import load_case
 
 with script_log(snakemake):
     v = snakemake.params.validation
     used = Integrator(**snakemake.params.integrator)
-    references = pd.read_parquet(snakemake.input.reference)
+    references = read_table(snakemake.input.reference)
     gate = pd.read_csv(snakemake.input.gate)
     tables = []
     for path in snakemake.input.cases:

@@ -12,7 +12,7 @@ if TYPE_CHECKING:
 from _common import script_log
 
 from dualspin.analysis.robust import load_spec, with_confirm_samples
-from dualspin.io import atomic_path
+from dualspin.io import atomic_path, read_table
 from dualspin.model.integrate import Integrator
 from dualspin.output.commands import robust_finish
 from dualspin.output.recording import Live
@@ -25,8 +25,8 @@ with script_log(snakemake):
     p, out = snakemake.params, snakemake.output
     spec = with_confirm_samples(load_spec(snakemake.input.spec), p.confirm_samples or None)
     result = json.loads(open(snakemake.input.search).read())
-    table = pd.read_parquet(snakemake.input.candidates)
-    samples = pd.concat([pd.read_parquet(f) for f in snakemake.input.chunks],
+    table = read_table(snakemake.input.candidates)
+    samples = pd.concat([read_table(f) for f in snakemake.input.chunks],
                         ignore_index=True)
     integ = Integrator(p.integrator["method"], p.integrator["rtol"], p.integrator["atol"])
     paths = {k: Path(out[k]) for k in ("json", "samples", "region_pdf", "region_png", "pareto_pdf",

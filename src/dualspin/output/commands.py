@@ -15,7 +15,7 @@ from dualspin import kbm
 from dualspin.analysis import design as design_mod
 from dualspin.analysis import sweep
 from dualspin.errors import ParameterError
-from dualspin.io import write_json, write_table
+from dualspin.io import read_table, write_json, write_table
 from dualspin.model.integrate import Integrator, time_grid
 from dualspin.model.parameters import Case
 from dualspin.model.scaling import omega_z_prime
@@ -247,7 +247,7 @@ def run_robust(spec, out_dir, integrator: Integrator | None = None, rrd: bool = 
     integrator = integrator or Integrator()
     paths = robust_paths(out_dir, rrd)
     result = robust_search(spec, paths["candidates"], progress)
-    table = pd.read_parquet(paths["candidates"])
+    table = read_table(paths["candidates"])
     cols = robust.confirm_chunk(spec, result, 1, 1, integrator.rtol, integrator.atol, threads)
     samples = pd.DataFrame(cols) if cols else pd.DataFrame({"design": [], "sample": []})
     return robust_finish(spec, result, table, samples, paths, integrator, live)
