@@ -100,5 +100,8 @@ def _shared_runs_started_early(request, tmp_path_factory):
 
     if os.environ.get("PYTEST_XDIST_WORKER", "gw0") == "gw0" and needed("workflow_run"):
         slurm = needed("slurm_run") and cluster_unavailable() is None
+        # A worker's first getbasetemp() empties its base directory: made here, not in the
+        # thread, where it would race the first test's tmp_path and could delete it.
+        tmp_path_factory.getbasetemp()
         threading.Thread(target=_start_in_background, args=(tmp_path_factory, slurm),
                          daemon=True).start()
