@@ -75,6 +75,11 @@ def test_energy_sink_study_decays_and_grows(paper):
                              samples=301)
     assert [r["grows_full"] for r in rows] == [False, True]
     assert mv.verdict_energy_sink(rows)["verdict"] == "reproduced"
+    for r in rows:  # the fitted span: 0.3 averaged time constants in 301 samples
+        f = r["fit"]
+        assert (f["start"], f["samples"], f["spans"]) == (0.0, 301, 0.3)
+        assert f["end"] == pytest.approx(0.3 * r["time_constant_slow"], rel=1e-12)
+        assert f["dt"] == pytest.approx(f["end"] / 300, rel=1e-12)
 
 
 @pytest.mark.slow  # compiles the batch integrator (numba)

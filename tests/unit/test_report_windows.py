@@ -29,7 +29,8 @@ def _results():
                  for t in (20.0, 100.0)]
     sink = [{"craft": c, "zeta": 0.01, "platform_rate": rate, "H_over_A": h,
              "grows_slow": grows, "grows_full": grows, "time_constant_slow": 228.0,
-             "time_constant_full": 228.1, "time_constant_error": 1e-3}
+             "time_constant_full": 228.1, "time_constant_error": 1e-3,
+             "fit": {"start": 0.0, "end": 228.0, "dt": 0.285, "samples": 801, "spans": 1.0}}
             for c, rate, h, grows in (("paper", 0.15, 17.0, False),
                                       ("counter_spin", 5.0, 2.0, True))]
     return {"maneuver_spin_up": spin, "maneuver_resonance": resonance,
@@ -68,7 +69,23 @@ def test_maneuver_claims_print_each_window_beside_the_verdict():
     passage = text[text.index("### resonance_passage"):]
     assert "- 20 N m: t = 71.500 s to" in passage and "0.906 rad/s" in passage
     sink = text[text.index("### energy_sink"):text.index("### resonance_passage")]
-    assert "no coast window" in sink and "t = " not in sink
+    assert ("- paper, ζ = 0.01: t = 0.000 s to 228.000 s, step 0.285 s (801 samples; 1 "
+            "averaged time constants of 228 s)") in sink
+    assert "- counter_spin, ζ = 0.01: t = 0.000 s to" in sink and "N m" not in sink
+
+
+def test_fit_windows_are_the_energy_sink_rows():
+    rows = copy.deepcopy(_results()["maneuver_energy_sink"])
+    assert [w["craft"] for w in report.fit_windows(rows)] == ["paper", "counter_spin"]
+    rows[1]["fit"]["samples"] = 1601
+    rows[1]["fit"]["dt"] = 0.1425
+    w = report.fit_windows(rows)[1]
+    assert (w["samples"], w["dt"], w["end"], w["time_constant"]) == (1601, 0.1425, 228.0, 228.0)
+    before = rm.render(rm.evaluate(_results()))
+    changed = _results()
+    changed["maneuver_energy_sink"] = rows
+    assert rm.render(rm.evaluate(changed)) != before
+    assert report.fit_windows(_results()["maneuver_spin_up"]) == []
 
 
 def test_the_printed_window_is_the_result_files():
@@ -90,11 +107,14 @@ def test_report_section_tables_the_windows_with_the_verdicts():
     env.globals["figure"] = lambda src, caption: ""
     text = env.get_template("sections/maneuver.md.j2").render(by={r.claim.key: r for r in rows})
     lines = [ln for ln in text.splitlines() if ln.startswith("| `")]
-    assert len(lines) == 2 + 2 + 2 + 1  # two torques per claim with windows, one sink row
+    assert len(lines) == 2 + 2 + 2 + 2  # two torques per claim with windows, two sink crafts
     first = lines[0].split(" | ")
     assert first[0] == "| `spinup_flexible_vs_rigid`" and first[1] == "✓ **reproduced**"
     assert first[2] == "2 N m" and first[3].startswith("t = 1000.000 s to ")
     passage = [ln for ln in lines if ln.startswith("| `resonance_passage`")]
     verdict = {r.claim.key: r for r in rows}["resonance_passage"].outcome.verdict
     assert all(badges.markdown(verdict) in ln for ln in passage)
-    assert "no coast window" in next(ln for ln in lines if "`energy_sink`" in ln)
+    sink = [ln.split(" | ") for ln in lines if ln.startswith("| `energy_sink`")]
+    assert [(c[2], c[3]) for c in sink] == [("paper", "0.01"), ("counter_spin", "0.01")]
+    assert sink[0][4] == "t = 0.000 s to 228.000 s" and sink[0][6] == "801"
+    assert sink[0][7] == "1 averaged time constants of 228 s |"

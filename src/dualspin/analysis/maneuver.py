@@ -259,7 +259,10 @@ def damping_coefficient(case: Case, zeta: float) -> float:
 def energy_sink(crafts: dict[str, Case], zetas, theta: float, spans: float = 1.0,
                 samples: int = 801) -> tuple[pd.DataFrame, list[dict]]:
     """Free damped craft from the nutation mode: the averaged rate of ln|E_n| against the
-    full equations' (least-squares slope), each over ``spans`` averaged time constants."""
+    full equations' (least-squares slope), each over ``spans`` averaged time constants.
+
+    Each row's ``fit`` is the span the slope was fitted over: ``start`` and ``end`` [s], the
+    sample step ``dt`` [s], the number of ``samples`` and the ``spans`` it was sized with."""
     runs, meta = [], []
     for name, craft in crafts.items():
         for zeta in zetas:
@@ -287,6 +290,8 @@ def energy_sink(crafts: dict[str, Case], zetas, theta: float, spans: float = 1.0
             "time_constant_slow": 1.0 / abs(predicted), "time_constant_full": 1.0 / abs(measured),
             "grows_slow": bool(predicted > 0), "grows_full": bool(measured > 0),
             "time_constant_error": abs(predicted / measured - 1.0),
+            "fit": {"start": float(ti[0]), "end": float(ti[-1]), "dt": float(ti[1] - ti[0]),
+                    "samples": int(ti.size), "spans": float(spans)},
         })
     return pd.concat(frames, ignore_index=True), rows
 

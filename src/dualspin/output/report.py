@@ -125,7 +125,7 @@ def coast_windows(rows) -> list[dict]:
         its sample step ``dt`` [s] and ``samples``; what it was sized from: ``beats`` whole
         periods of ``slow``, ``samples_per_period`` of ``fast`` (the slowest and fastest
         frequency of ``|H_perp|^2`` at the final spin) [rad/s]. Empty when no row has a window
-        (the energy-sink study fits its rate over the whole run).
+        (the energy-sink study fits its rates over the whole run: :func:`fit_windows`).
 
     Raises
     ------
@@ -147,6 +147,28 @@ def coast_windows(rows) -> list[dict]:
                     "slow": float(w["slow"]), "fast": float(w["fast"]),
                     "samples_per_period": int(w["samples_per_period"])})
     return out
+
+
+def fit_windows(rows) -> list[dict]:
+    """The spans the energy-sink study fitted its decay or growth rates over, one per row.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows of ``results/maneuver/energy_sink.json``: ``craft``, damping ratio ``zeta``,
+        the averaged time constant ``time_constant_slow`` [s] and ``fit`` (the fitted span:
+        ``start``, ``end`` and step ``dt`` [s], ``samples``, ``spans``).
+
+    Returns
+    -------
+    list of dict
+        Per row that has a span: ``craft``, ``zeta``, ``start``, ``end``, ``dt`` [s],
+        ``samples`` and ``spans`` (averaged time constants of ``time_constant_slow`` [s]).
+    """
+    return [{"craft": r["craft"], "zeta": float(r["zeta"]), "start": float(f["start"]),
+             "end": float(f["end"]), "dt": float(f["dt"]), "samples": int(f["samples"]),
+             "spans": float(f["spans"]), "time_constant": float(r["time_constant_slow"])}
+            for r in rows if (f := r.get("fit")) is not None]
 
 
 def md_table(df: pd.DataFrame, floatfmt: str = ".3g") -> str:
@@ -256,7 +278,8 @@ def environment() -> jinja2.Environment:
                              keep_trailing_newline=True, autoescape=False)
     env.filters |= {"num": num, "fix": fix, "pct": pct, "signed_pct": signed_pct,
                     "table": md_table, "cell": prose, "slug": formulas.github_slug,
-                    "badge": badges.markdown, "coast_windows": coast_windows}
+                    "badge": badges.markdown, "coast_windows": coast_windows,
+                    "fit_windows": fit_windows}
     return env
 
 
