@@ -71,15 +71,19 @@ def test_energy_sink_study_decays_and_grows(paper):
     wz = 5.0
     H = 0.4 * paper.A * wz
     counter = replace(paper, omega0=(0.0, 0.0, wz), omega_s0=(H - paper.C * wz) / paper.I_r - wz)
-    _, rows = mv.energy_sink({"paper": paper, "counter": counter}, [0.01], THETA, spans=0.3,
+    series, rows = mv.energy_sink({"paper": paper, "counter": counter}, [0.01], THETA, spans=0.3,
                              samples=301)
     assert [r["grows_full"] for r in rows] == [False, True]
     assert mv.verdict_energy_sink(rows)["verdict"] == "reproduced"
-    for r in rows:  # the fitted span: 0.3 averaged time constants in 301 samples
+    for r in rows:  # the fitted span: whole slow periods covering 0.3 time constants
         f = r["fit"]
-        assert (f["start"], f["samples"], f["spans"]) == (0.0, 301, 0.3)
-        assert f["end"] == pytest.approx(0.3 * r["time_constant_slow"], rel=1e-12)
-        assert f["dt"] == pytest.approx(f["end"] / 300, rel=1e-12)
+        period, fast_period = 2 * math.pi / f["slow"], 2 * math.pi / f["fast"]
+        assert f["start"] == 0.0 and f["spans"] == 0.3 and f["samples_per_period"] == 32
+        assert f["end"] == pytest.approx(f["beats"] * period, rel=1e-12)
+        assert 0.3 * r["time_constant_slow"] <= f["end"] < 0.3 * r["time_constant_slow"] + period
+        assert f["dt"] <= fast_period / 32 and f["samples"] >= 301
+        assert f["dt"] == pytest.approx(f["end"] / (f["samples"] - 1), rel=1e-12)
+    assert len(series) == 2 * 301  # the figure's samples per run
 
 
 @pytest.mark.slow  # compiles the batch integrator (numba)

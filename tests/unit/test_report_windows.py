@@ -30,7 +30,8 @@ def _results():
     sink = [{"craft": c, "zeta": 0.01, "platform_rate": rate, "H_over_A": h,
              "grows_slow": grows, "grows_full": grows, "time_constant_slow": 228.0,
              "time_constant_full": 228.1, "time_constant_error": 1e-3,
-             "fit": {"start": 0.0, "end": 228.0, "dt": 0.285, "samples": 801, "spans": 1.0}}
+             "fit": {"start": 0.0, "end": 228.0, "dt": 0.285, "samples": 801, "spans": 1.0,
+                     "beats": 360, "slow": 9.91, "fast": 34.3, "samples_per_period": 32}}
             for c, rate, h, grows in (("paper", 0.15, 17.0, False),
                                       ("counter_spin", 5.0, 2.0, True))]
     return {"maneuver_spin_up": spin, "maneuver_resonance": resonance,
@@ -69,8 +70,9 @@ def test_maneuver_claims_print_each_window_beside_the_verdict():
     passage = text[text.index("### resonance_passage"):]
     assert "- 20 N m: t = 71.500 s to" in passage and "0.906 rad/s" in passage
     sink = text[text.index("### energy_sink"):text.index("### resonance_passage")]
-    assert ("- paper, ζ = 0.01: t = 0.000 s to 228.000 s, step 0.285 s (801 samples; 1 "
-            "averaged time constants of 228 s)") in sink
+    assert ("- paper, ζ = 0.01: t = 0.000 s to 228.000 s, step 0.285 s (801 samples; 360 "
+            "periods of 9.91 rad/s covering 1 averaged time constants of 228 s, 32 samples per "
+            "period of 34.3 rad/s)") in sink
     assert "- counter_spin, ζ = 0.01: t = 0.000 s to" in sink and "N m" not in sink
 
 
@@ -117,4 +119,5 @@ def test_report_section_tables_the_windows_with_the_verdicts():
     sink = [ln.split(" | ") for ln in lines if ln.startswith("| `energy_sink`")]
     assert [(c[2], c[3]) for c in sink] == [("paper", "0.01"), ("counter_spin", "0.01")]
     assert sink[0][4] == "t = 0.000 s to 228.000 s" and sink[0][6] == "801"
-    assert sink[0][7] == "1 averaged time constants of 228 s |"
+    assert sink[0][7] == ("360 periods of 9.91 rad/s (≥ 1 time constants of 228 s), 32 "
+                          "samples per period of 34.3 rad/s |")

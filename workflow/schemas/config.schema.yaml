@@ -431,7 +431,7 @@ properties:
           beats: {type: integer, minimum: 1, default: 2,
                   description: "whole periods of the slowest frequency of the nutation angle"}
           samples_per_period: {type: integer, minimum: 8, default: 32,
-                               description: "samples per period of its fastest frequency"}
+                               description: "samples per period of its fastest frequency (also the energy sink's fitted samples)"}
       spin_up:
         description: spin-ups of `case` adding delta_h to the rotor at each torque, no damping
         type: object
@@ -471,8 +471,8 @@ properties:
             minItems: 1
             items: {type: number, exclusiveMinimum: 0, maximum: 0.2}
           spans: {type: number, exclusiveMinimum: 0,
-                  description: "run length in averaged time constants of the nutation energy"}
-          samples: {type: integer, minimum: 11, description: "output samples per run"}
+                  description: "least run length in averaged time constants of the nutation energy (the run spans whole periods of the slowest frequency of the nutation angle; its rate is fitted at `coast.samples_per_period` samples per period of the fastest)"}
+          samples: {type: integer, minimum: 11, description: "output samples per run (the figure's series)"}
       resonance:
         description: spin-ups of `case` through gamma = 1 (gamma of Eq 14 falls as h_a grows)
         type: object

@@ -18,7 +18,8 @@ from dualspin.output import report_maneuver
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 cfg, out, rule = snakemake.params.maneuver, snakemake.output, snakemake.rule
 theta = math.radians(cfg["theta_deg"])
-coast = {"beats": 2, "samples_per_period": 32, **cfg.get("coast", {})}
+coast = {"beats": mv.COAST_BEATS, "samples_per_period": mv.SAMPLES_PER_PERIOD,
+         **cfg.get("coast", {})}
 if rule == "maneuver_spin_up":
     s = cfg["spin_up"]
     case = load_case(snakemake.input.case)
@@ -32,7 +33,8 @@ elif rule == "maneuver_energy_sink":
     s = cfg["energy_sink"]
     crafts = {name: load_case(path) for name, path in zip(s["names"], snakemake.input.crafts,
                                                            strict=True)}
-    series, rows = mv.energy_sink(crafts, s["zetas"], theta, s["spans"], s["samples"])
+    series, rows = mv.energy_sink(crafts, s["zetas"], theta, s["spans"], s["samples"],
+                                  coast["samples_per_period"])
     write_table(series, out.series)
     write_json(rows, out.rows)
 elif rule == "maneuver_resonance":

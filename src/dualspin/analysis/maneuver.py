@@ -257,30 +257,62 @@ def damping_coefficient(case: Case, zeta: float) -> float:
 
 
 def energy_sink(crafts: dict[str, Case], zetas, theta: float, spans: float = 1.0,
-                samples: int = 801) -> tuple[pd.DataFrame, list[dict]]:
-    """Free damped craft from the nutation mode: the averaged rate of ln|E_n| against the
-    full equations' (least-squares slope), each over ``spans`` averaged time constants.
+                samples: int = 801, samples_per_period: int = SAMPLES_PER_PERIOD
+                ) -> tuple[pd.DataFrame, list[dict]]:
+    """Free damped crafts from the nutation mode: the averaged rate of ln|E_n| against the
+    full equations' (least-squares slope over the whole run).
 
-    Each row's ``fit`` is the span the slope was fitted over: ``start`` and ``end`` [s], the
-    sample step ``dt`` [s], the number of ``samples`` and the ``spans`` it was sized with."""
+    Parameters
+    ----------
+    crafts : dict of str to Case
+        The crafts by name; each is run at every damping ratio of ``zetas``.
+    zetas : sequence of float
+        Damping ratios of the torsion mode (:func:`damping_coefficient`).
+    theta : float
+        rms nutation angle of the initial nutation mode [rad].
+    spans : float, optional
+        Least run length in averaged time constants of the nutation energy; each run spans
+        the whole periods of the slowest frequency of |H_perp|^2 that cover it.
+    samples : int, optional
+        Samples per run in the returned series (for the figure; the fit uses every sample).
+    samples_per_period : int, optional
+        Fitted samples per period of the fastest frequency of |H_perp|^2 (>= 8).
+
+    Returns
+    -------
+    series : pandas.DataFrame
+        ``samples`` rows per run: craft, zeta, t [s], nutation_energy [J], theta and the
+        averaged flow's theta_slow [rad].
+    rows : list of dict
+        Per run the predicted and fitted rates [1/s] and time constants [s], their relative
+        error, and ``fit``: the span the slope was fitted over (``start``, ``end``, step
+        ``dt`` [s], ``samples``; sized from ``beats`` periods of ``slow`` covering ``spans``
+        time constants and ``samples_per_period`` of ``fast`` [rad/s]).
+    """
     runs, meta = [], []
     for name, craft in crafts.items():
         for zeta in zetas:
             run = sf.mode_state(replace(craft, c_y=damping_coefficient(craft, zeta)), theta)
             p, spin = _steady(run)
+            predicted = sf.rate(p, spin, 0.0)
+            slow = coast_window(p, spin, 1, samples_per_period).slow
+            beats = math.ceil(spans / abs(predicted) * slow / (2 * math.pi))
             runs.append(run)
-            meta.append((name, zeta, p, spin, sf.rate(p, spin, 0.0)))
-    t = np.stack([np.linspace(0.0, spans / abs(m[4]), samples) for m in meta])
+            meta.append((name, zeta, p, spin, predicted,
+                         coast_window(p, spin, beats, samples_per_period)))
+    m = max(samples, *(w.samples + 1 for *_, w in meta))  # one row length for the batch
+    t = np.stack([np.linspace(0.0, w.duration, m) for *_, w in meta])
     y = _run(runs, t)
+    shown = np.unique(np.linspace(0, m - 1, samples).round().astype(int))
     frames, rows = [], []
-    for run, ti, yi, (name, zeta, p, spin, predicted) in zip(runs, t, y, meta, strict=True):
+    for run, ti, yi, (name, zeta, p, spin, predicted, w) in zip(runs, t, y, meta, strict=True):
         en = sf.nutation_energy(yi, p)
         measured = float(np.polyfit(ti, np.log(np.abs(en)), 1)[0])
-        Hv = eom.angular_momentum(yi, p)
+        Hv = eom.angular_momentum(yi[:, shown], p)
         frames.append(pd.DataFrame({
-            "craft": name, "zeta": zeta, "t": ti, "nutation_energy": en,
+            "craft": name, "zeta": zeta, "t": ti[shown], "nutation_energy": en[shown],
             "theta": np.arctan2(np.hypot(Hv[0], Hv[1]), Hv[2]),
-            "theta_slow": sf.slow_flow(run, ti).theta_rms.to_numpy(),
+            "theta_slow": sf.slow_flow(run, ti[shown]).theta_rms.to_numpy(),
         }))
         rows.append({
             "craft": name, "zeta": zeta, "c_y": run.c_y,
@@ -290,8 +322,9 @@ def energy_sink(crafts: dict[str, Case], zetas, theta: float, spans: float = 1.0
             "time_constant_slow": 1.0 / abs(predicted), "time_constant_full": 1.0 / abs(measured),
             "grows_slow": bool(predicted > 0), "grows_full": bool(measured > 0),
             "time_constant_error": abs(predicted / measured - 1.0),
-            "fit": {"start": float(ti[0]), "end": float(ti[-1]), "dt": float(ti[1] - ti[0]),
-                    "samples": int(ti.size), "spans": float(spans)},
+            "fit": {"start": 0.0, "end": float(ti[-1]), "dt": float(ti[1] - ti[0]),
+                    "samples": int(m), "spans": float(spans), "beats": w.beats,
+                    "slow": w.slow, "fast": w.fast, "samples_per_period": w.samples_per_period},
         })
     return pd.concat(frames, ignore_index=True), rows
 

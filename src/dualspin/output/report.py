@@ -156,18 +156,22 @@ def fit_windows(rows) -> list[dict]:
     ----------
     rows : list of dict
         The rows of ``results/maneuver/energy_sink.json``: ``craft``, damping ratio ``zeta``,
-        the averaged time constant ``time_constant_slow`` [s] and ``fit`` (the fitted span:
-        ``start``, ``end`` and step ``dt`` [s], ``samples``, ``spans``).
+        the averaged time constant ``time_constant_slow`` [s] and ``fit`` (the fitted span,
+        :func:`dualspin.analysis.maneuver.energy_sink`).
 
     Returns
     -------
     list of dict
-        Per row that has a span: ``craft``, ``zeta``, ``start``, ``end``, ``dt`` [s],
-        ``samples`` and ``spans`` (averaged time constants of ``time_constant_slow`` [s]).
+        Per row that has a span: ``craft``, ``zeta``, ``start``, ``end``, step ``dt`` [s],
+        ``samples``; what it was sized from: ``beats`` whole periods of ``slow`` covering
+        ``spans`` averaged time constants of ``time_constant`` [s], ``samples_per_period``
+        of ``fast`` [rad/s].
     """
     return [{"craft": r["craft"], "zeta": float(r["zeta"]), "start": float(f["start"]),
              "end": float(f["end"]), "dt": float(f["dt"]), "samples": int(f["samples"]),
-             "spans": float(f["spans"]), "time_constant": float(r["time_constant_slow"])}
+             "spans": float(f["spans"]), "time_constant": float(r["time_constant_slow"]),
+             "beats": int(f["beats"]), "slow": float(f["slow"]), "fast": float(f["fast"]),
+             "samples_per_period": int(f["samples_per_period"])}
             for r in rows if (f := r.get("fit")) is not None]
 
 
