@@ -103,12 +103,6 @@ initial, rates, printed, derived, characteristic = (
 
 
 @_inline
-def _max(x, y):
-    """max(x, y) as one maxpd; NaN is caught by the sums of squares in :func:`_point`."""
-    return x if x > y else y
-
-
-@_inline
 def _nanmax(x, y):
     """np.maximum(x, y): NaN propagates."""
     return x if (x >= y or x != x) else y
@@ -116,14 +110,16 @@ def _nanmax(x, y):
 
 @_inline
 def _abs_max(k):
-    """max |k| over the 21 coefficients of :data:`dualspin.kbm.generated.COEFFICIENTS`."""
-    x = _max(_max(_max(abs(k[0]), abs(k[1])), _max(abs(k[2]), abs(k[3]))),
-             _max(_max(abs(k[4]), abs(k[5])), abs(k[6])))
-    y = _max(_max(_max(abs(k[7]), abs(k[8])), _max(abs(k[9]), abs(k[10]))),
-             _max(_max(abs(k[11]), abs(k[12])), abs(k[13])))
-    z = _max(_max(abs(k[14]), abs(k[15])), _max(abs(k[16]), abs(k[17])))
-    a = _max(_max(abs(k[18]), abs(k[19])), abs(k[20]))
-    return _max(_max(x, y), _max(z, a))
+    """max |k| over the 21 coefficients of :data:`dualspin.kbm.generated.COEFFICIENTS`; NaN is
+    caught by the sums of squares in :func:`coefficients_of` (the builtin max is one maxpd per
+    pair, and no branch in numba's IR)."""
+    x = max(max(max(abs(k[0]), abs(k[1])), max(abs(k[2]), abs(k[3]))),
+             max(max(abs(k[4]), abs(k[5])), abs(k[6])))
+    y = max(max(max(abs(k[7]), abs(k[8])), max(abs(k[9]), abs(k[10]))),
+             max(max(abs(k[11]), abs(k[12])), abs(k[13])))
+    z = max(max(abs(k[14]), abs(k[15])), max(abs(k[16]), abs(k[17])))
+    a = max(max(abs(k[18]), abs(k[19])), abs(k[20]))
+    return max(max(x, y), max(z, a))
 
 
 @_inline
@@ -138,63 +134,95 @@ def _squares(k):
             k[18] * k[18] + k[19] * k[19] + k[20] * k[20])
 
 
-@_inline
-def coefficients(variant, Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order):
-    """One point of variant ``VARIANTS[variant]``, scalars in (barred, Eq 14): the 21
-    coefficients of :data:`dualspin.kbm.generated.COEFFICIENTS` (Eqs 38-41), the zeroth-order
-    amplitudes and rates ``a, b, e, f_x, f_y, nu_x, nu_a`` (Eqs 22-37) and the flags of
-    :data:`dualspin.kbm.REASONS` (the scalar form of ``closed_form._flags`` and of the mask of
-    :func:`dualspin.kbm.first_order_ratio`; 0 where the solution is fine)."""
-    acx, asx, ecx, esx = initial(wx, wy, wz, al, alp, g, Iy)
-    a = math.sqrt(acx * acx + asx * asx)
-    e = math.sqrt(ecx * ecx + esx * esx)
-    cx, sx = (1.0, 0.0) if a == 0.0 else (acx / a, asx / a)  # beta_x = 0 where a = 0
-    ca, sa = (1.0, 0.0) if e == 0.0 else (ecx / e, esx / e)
-    b = wz
-    f_x, f_y, xi1, psi1, xi1_e = rates(a, b, e, g, Ix, Iy, Iz, C)
-    flags = (np.uint8(g == 0.0)
-             | np.uint8(g - 1.0 == 0.0 or g + 1.0 == 0.0) << 1
-             | np.uint8(3.0 * g - 1.0 == 0.0 or 3.0 * g + 1.0 == 0.0) << 2
-             | np.uint8(C == 0.0) << 3)
-    if variant == 0:
-        nu_x, nu_a = 1.0 + eps * xi1, g + eps * psi1
-        k = printed(cx, sx, ca, sa, a, b, e, g, Ix, Iy, Iz, C)
-    else:
-        if variant == 1:
-            nu_x, nu_a, kappa = 1.0 + eps * xi1, g + eps * psi1, psi1
+def coefficients_of(variant: int):
+    """The coefficients of one point of variant ``VARIANTS[variant]``, for compiled callers.
+
+    The variant is a constant of the returned function's closure, so numba removes the other
+    variants' branches before it inlines the generated expressions: a loop compiles only its
+    own variant's (a third of the compile time of a variant passed as an argument).
+
+    Parameters
+    ----------
+    variant : int
+        Index of the variant in :data:`dualspin.kbm.VARIANTS`.
+
+    Returns
+    -------
+    callable
+        ``coefficients(Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order)`` of
+        scalars (barred, Eq 14), inlined into compiled callers: the 21 coefficients of
+        :data:`dualspin.kbm.generated.COEFFICIENTS` (Eqs 38-41), the zeroth-order amplitudes
+        and rates ``a, b, e, f_x, f_y, nu_x, nu_a`` (Eqs 22-37) and the flags of
+        :data:`dualspin.kbm.REASONS` (the scalar form of ``closed_form._flags`` and of the
+        mask of :func:`dualspin.kbm.first_order_ratio`; 0 where the solution is fine).
+    """
+    def coefficients(Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order):
+        acx, asx, ecx, esx = initial(wx, wy, wz, al, alp, g, Iy)
+        a = math.sqrt(acx * acx + asx * asx)
+        e = math.sqrt(ecx * ecx + esx * esx)
+        cx, sx = (1.0, 0.0) if a == 0.0 else (acx / a, asx / a)  # beta_x = 0 where a = 0
+        ca, sa = (1.0, 0.0) if e == 0.0 else (ecx / e, esx / e)
+        b = wz
+        f_x, f_y, xi1, psi1, xi1_e = rates(a, b, e, g, Ix, Iy, Iz, C)
+        flags = (np.uint8(g == 0.0)
+                 | np.uint8(g - 1.0 == 0.0 or g + 1.0 == 0.0) << 1
+                 | np.uint8(3.0 * g - 1.0 == 0.0 or 3.0 * g + 1.0 == 0.0) << 2
+                 | np.uint8(C == 0.0) << 3)
+        if variant == 0:
+            nu_x, nu_a = 1.0 + eps * xi1, g + eps * psi1
+            k = printed(cx, sx, ca, sa, a, b, e, g, Ix, Iy, Iz, C)
         else:
-            c4, c2, c0 = characteristic(Ix, Iy, Iz, C, g, eps, b)
-            big = (c2 + math.sqrt(c2 * c2 - 4.0 * c4 * c0)) / (2.0 * c4)  # NaN if complex
-            small = c0 / (c4 * big)
-            flags |= np.uint8(not (c4 > 0.0 and big > 0.0 and small > 0.0)) << 5
-            flags |= np.uint8(not 1.0 - eps * Iy > 0.0) << 6
-            below = abs(g) < 1.0
-            nu_x = (math.sqrt(big) if below else math.sqrt(small)) + eps * xi1_e
-            nu_a = math.sqrt(small) if below else math.sqrt(big)
-            kappa = (nu_a - g) / eps
-        flags |= np.uint8(nu_a == 0.0 and g != 0.0) << 4
-        k = derived(cx, sx, ca, sa, a, b, e, g, Ix, Iy, Iz, C, nu_x, nu_a, kappa)
-    s_x, s_y, s_z, s_a = _squares(k)
-    total = s_x + s_y + s_z + s_a  # NaN iff a coefficient is NaN
-    num = eps * _abs_max(k)
-    zeroth = _nanmax(_nanmax(a + abs(f_x), a + abs(f_y)), _nanmax(abs(b), e))
-    ratio = 0.0 if num == 0.0 else num / zeroth
-    if not flags:
-        flags = np.uint8(total != total or not ratio <= max_first_order) << 7
-    return k, (a, b, e, f_x, f_y, nu_x, nu_a), flags
+            if variant == 1:
+                nu_x, nu_a, kappa = 1.0 + eps * xi1, g + eps * psi1, psi1
+            else:
+                c4, c2, c0 = characteristic(Ix, Iy, Iz, C, g, eps, b)
+                big = (c2 + math.sqrt(c2 * c2 - 4.0 * c4 * c0)) / (2.0 * c4)  # NaN if complex
+                small = c0 / (c4 * big)
+                flags |= np.uint8(not (c4 > 0.0 and big > 0.0 and small > 0.0)) << 5
+                flags |= np.uint8(not 1.0 - eps * Iy > 0.0) << 6
+                below = abs(g) < 1.0
+                nu_x = (math.sqrt(big) if below else math.sqrt(small)) + eps * xi1_e
+                nu_a = math.sqrt(small) if below else math.sqrt(big)
+                kappa = (nu_a - g) / eps
+            flags |= np.uint8(nu_a == 0.0 and g != 0.0) << 4
+            k = derived(cx, sx, ca, sa, a, b, e, g, Ix, Iy, Iz, C, nu_x, nu_a, kappa)
+        s_x, s_y, s_z, s_a = _squares(k)
+        total = s_x + s_y + s_z + s_a  # NaN iff a coefficient is NaN
+        num = eps * _abs_max(k)
+        zeroth = _nanmax(_nanmax(a + abs(f_x), a + abs(f_y)), _nanmax(abs(b), e))
+        ratio = 0.0 if num == 0.0 else num / zeroth
+        if not flags:
+            flags = np.uint8(total != total or not ratio <= max_first_order) << 7
+        return k, (a, b, e, f_x, f_y, nu_x, nu_a), flags
+
+    return _inline(coefficients)
 
 
-@_inline
-def _point(variant, Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order):
-    """One point of variant ``VARIANTS[variant]``: rms_wx, rms_wy, rms_wz, rms_alpha and the
-    flags of :func:`coefficients`; the RMS values are NaN where flagged."""
-    k, _, flags = coefficients(variant, Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp,
-                               max_first_order)
-    if flags:
-        return math.nan, math.nan, math.nan, math.nan, flags
-    s_x, s_y, s_z, s_a = _squares(k)
-    return (math.sqrt(s_x / 6.0), math.sqrt(s_y / 6.0), math.sqrt(s_z / 4.0),
-            math.sqrt(s_a / 3.0), flags)
+def _point_of(variant: int):
+    """One point of variant ``VARIANTS[variant]`` (a closure constant), its 11 inputs in one
+    tuple: rms_wx, rms_wy, rms_wz, rms_alpha and the flags of :func:`coefficients_of`; the
+    RMS values are NaN where flagged."""
+    coefficients = coefficients_of(variant)
+
+    def point(x, max_first_order):
+        Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp = x
+        k, _, flags = coefficients(Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp,
+                                   max_first_order)
+        if flags:
+            return math.nan, math.nan, math.nan, math.nan, flags
+        s_x, s_y, s_z, s_a = _squares(k)
+        return (math.sqrt(s_x / 6.0), math.sqrt(s_y / 6.0), math.sqrt(s_z / 4.0),
+                math.sqrt(s_a / 3.0), flags)
+
+    return _inline(point)
+
+
+# one per variant, globals of the loop (a closure may hold only constants numba can key its
+# disk cache by: the variant, not a compiled function)
+_point_printed, _point_derived, _point_improved = (_point_of(v) for v in range(3))
+if VARIANTS != ("printed", "derived", "improved"):
+    raise ImportError("dualspin.kbm.kernel has one point function per variant of "
+                      "('printed', 'derived', 'improved')")
 
 
 def loop_for(variant: int):
@@ -227,9 +255,14 @@ def loop_for(variant: int):
         if len(source) == 0:  # never: keeps the sources' digest in the closure (cache key)
             return
         for i in range(flags.shape[0]):
-            rms_wx[i], rms_wy[i], rms_wz[i], rms_alpha[i], flags[i] = _point(
-                variant, Ix[i], Iy[i], Iz[i], C[i], g[i], eps[i], wx[i], wy[i], wz[i], al[i],
-                alp[i], max_first_order)
+            x = Ix[i], Iy[i], Iz[i], C[i], g[i], eps[i], wx[i], wy[i], wz[i], al[i], alp[i]
+            if variant == 0:  # a constant: numba keeps one branch
+                point = _point_printed(x, max_first_order)
+            elif variant == 1:
+                point = _point_derived(x, max_first_order)
+            else:
+                point = _point_improved(x, max_first_order)
+            rms_wx[i], rms_wy[i], rms_wz[i], rms_alpha[i], flags[i] = point
 
     return loop
 

@@ -1,7 +1,7 @@
 """Closed-form screening fused per point: a bound on the nutation angle over all time.
 
 For every point (barred parameters and initial state, Eq 14) one compiled loop computes the
-KBM coefficients (:func:`dualspin.kbm.kernel.coefficients`), then from the amplitudes alone
+KBM coefficients (:func:`dualspin.kbm.kernel.coefficients_of`), then from the amplitudes alone
 an upper bound on the nutation angle theta = angle(z, H) over all time, which also bounds the
 pointing error ``|delta|`` of every boresight (:mod:`dualspin.analysis.pointing`), and the
 paper's perturbation measure rms_wx. No time grid and no array temporaries: the bound is
@@ -38,7 +38,7 @@ from dualspin.kbm.closed_form import (
     check_inputs,
 )
 from dualspin.kbm.kernel import (
-    coefficients,
+    coefficients_of,
     compile_loop,
     loop_inputs,
     loop_signature,
@@ -78,42 +78,54 @@ def _pair(xc, xs, yc, ys):
     return 0.5 * (math.sqrt(u * u + v * v) + math.sqrt(w * w + z * z))
 
 
-@_njit
-def _bound_point(variant, Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order):
-    """(theta bound [rad], rms_wx, flags) of one point; NaN where flagged."""
-    k, (a, b, e, f_x, f_y, nu_x, nu_a), flags = coefficients(
-        variant, Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order)
-    if flags:
-        return math.nan, math.nan, flags
-    A0, A1, A2 = k[18], k[19], k[20]
-    # Z = X + i Y, X = wx, Y = wy + Iy alpha'; per harmonic the cos and sin parts of X and Y
-    # (1, 0): wx = (a + eps Omega_x1) cos xi + eps Omega_x0 sin xi; Y adds -Iy eps nu_x A2 sin xi
-    xc0, xs0 = a + eps * k[1], eps * k[0]
-    yc0, ys0 = eps * k[7], a + eps * k[8] - Iy * eps * nu_x * A2
-    # (0, 1): wx = (f_x + eps Omega_x2) cos psi + eps Omega_x6 sin psi;
-    # alpha' = -nu_a (e + eps A0) sin psi + nu_a eps A1 cos psi
-    xc1, xs1 = f_x + eps * k[2], eps * k[6]
-    yc1 = eps * k[13] + Iy * nu_a * eps * A1
-    ys1 = f_y + eps * k[9] - Iy * nu_a * (e + eps * A0)
-    ht = (_pair(xc0, xs0, yc0, ys0) + _pair(xc1, xs1, yc1, ys1)
-          + _pair(eps * k[3], 0.0, 0.0, eps * k[10])  # (0, 3)
-          + _pair(eps * k[4], 0.0, 0.0, eps * k[11])  # (1, 2)
-          + _pair(eps * k[5], 0.0, 0.0, eps * k[12]))  # (1, -2)
-    Wx = (math.sqrt(xc0 * xc0 + xs0 * xs0) + math.sqrt(xc1 * xc1 + xs1 * xs1)
-          + eps * (abs(k[3]) + abs(k[4]) + abs(k[5])))
-    wz_mean = b + eps * k[14]
-    wz_rest = eps * (abs(k[15]) + abs(k[16]) + abs(k[17]))
-    Wz = abs(wz_mean) + wz_rest
-    Al = math.sqrt((e + eps * A0) ** 2 + (eps * A1) ** 2) + eps * abs(A2)
-    S = min(1.0, Al)
-    d = abs(eps * (Ix - Iz))
-    ht += d * (S * S * Wx + S * Wz)
-    wz_low = wz_mean - wz_rest if C >= 0 else wz_mean + wz_rest
-    hz = 1.0 / eps + C * wz_low - d * (S * S * Wz + S * Wx)
-    theta = math.atan2(ht, hz) if hz > 0 else math.pi
-    s_x = (k[0] * k[0] + k[1] * k[1] + k[2] * k[2] + k[3] * k[3] + k[4] * k[4]
-           + k[5] * k[5] + k[6] * k[6])
-    return theta, math.sqrt(s_x / 6.0), flags
+def _bound_point_of(variant: int):
+    """(theta bound [rad], rms_wx, flags) of one point of variant ``VARIANTS[variant]`` (a
+    closure constant: see :func:`dualspin.kbm.kernel.coefficients_of`), its 11 inputs in one
+    tuple; NaN where flagged."""
+    coefficients = coefficients_of(variant)
+
+    def bound_point(x, max_first_order):
+        Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp = x
+        k, (a, b, e, f_x, f_y, nu_x, nu_a), flags = coefficients(
+            Ix, Iy, Iz, C, g, eps, wx, wy, wz, al, alp, max_first_order)
+        if flags:
+            return math.nan, math.nan, flags
+        A0, A1, A2 = k[18], k[19], k[20]
+        # Z = X + i Y, X = wx, Y = wy + Iy alpha'; per harmonic the cos and sin parts of X
+        # and Y. (1, 0): wx = (a + eps Omega_x1) cos xi + eps Omega_x0 sin xi; Y adds
+        # -Iy eps nu_x A2 sin xi
+        xc0, xs0 = a + eps * k[1], eps * k[0]
+        yc0, ys0 = eps * k[7], a + eps * k[8] - Iy * eps * nu_x * A2
+        # (0, 1): wx = (f_x + eps Omega_x2) cos psi + eps Omega_x6 sin psi;
+        # alpha' = -nu_a (e + eps A0) sin psi + nu_a eps A1 cos psi
+        xc1, xs1 = f_x + eps * k[2], eps * k[6]
+        yc1 = eps * k[13] + Iy * nu_a * eps * A1
+        ys1 = f_y + eps * k[9] - Iy * nu_a * (e + eps * A0)
+        ht = (_pair(xc0, xs0, yc0, ys0) + _pair(xc1, xs1, yc1, ys1)
+              + _pair(eps * k[3], 0.0, 0.0, eps * k[10])  # (0, 3)
+              + _pair(eps * k[4], 0.0, 0.0, eps * k[11])  # (1, 2)
+              + _pair(eps * k[5], 0.0, 0.0, eps * k[12]))  # (1, -2)
+        Wx = (math.sqrt(xc0 * xc0 + xs0 * xs0) + math.sqrt(xc1 * xc1 + xs1 * xs1)
+              + eps * (abs(k[3]) + abs(k[4]) + abs(k[5])))
+        wz_mean = b + eps * k[14]
+        wz_rest = eps * (abs(k[15]) + abs(k[16]) + abs(k[17]))
+        Wz = abs(wz_mean) + wz_rest
+        Al = math.sqrt((e + eps * A0) ** 2 + (eps * A1) ** 2) + eps * abs(A2)
+        S = min(1.0, Al)
+        d = abs(eps * (Ix - Iz))
+        ht += d * (S * S * Wx + S * Wz)
+        wz_low = wz_mean - wz_rest if C >= 0 else wz_mean + wz_rest
+        hz = 1.0 / eps + C * wz_low - d * (S * S * Wz + S * Wx)
+        theta = math.atan2(ht, hz) if hz > 0 else math.pi
+        s_x = (k[0] * k[0] + k[1] * k[1] + k[2] * k[2] + k[3] * k[3] + k[4] * k[4]
+               + k[5] * k[5] + k[6] * k[6])
+        return theta, math.sqrt(s_x / 6.0), flags
+
+    return _njit(bound_point)
+
+
+# one per variant, globals of the loop (its closure holds only constants: the variant)
+_bound_printed, _bound_derived, _bound_improved = (_bound_point_of(v) for v in range(3))
 
 
 def _loop_for(variant):
@@ -124,9 +136,14 @@ def _loop_for(variant):
         if len(source) == 0:  # never: keeps the sources' digest in the closure (cache key)
             return
         for i in range(flags.shape[0]):
-            theta[i], rms_wx[i], flags[i] = _bound_point(
-                variant, Ix[i], Iy[i], Iz[i], C[i], g[i], eps[i], wx[i], wy[i], wz[i], al[i],
-                alp[i], max_first_order)
+            x = Ix[i], Iy[i], Iz[i], C[i], g[i], eps[i], wx[i], wy[i], wz[i], al[i], alp[i]
+            if variant == 0:  # a constant: numba keeps one branch
+                point = _bound_printed(x, max_first_order)
+            elif variant == 1:
+                point = _bound_derived(x, max_first_order)
+            else:
+                point = _bound_improved(x, max_first_order)
+            theta[i], rms_wx[i], flags[i] = point
 
     return loop
 
