@@ -354,10 +354,10 @@ def test_refused_within_a_second_in_a_real_process(argv, flag, tmp_path):
     assert (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime) < 1.0
 
 
-@pytest.mark.slow  # a real run of ~10 s (600 s of flight) interrupted while it writes
+@pytest.mark.slow  # a real run (60 s of flight, 60,001 samples) interrupted while it writes
 def test_ctrl_c_exits_130_and_leaves_nothing(tmp_path):
     out, rrd = tmp_path / "x.csv", tmp_path / "x.rrd"
-    p = _subprocess(["simulate", str(PAPER), "--t-end", "600", "--dt", "0.01", "--out", str(out),
+    p = _subprocess(["simulate", str(PAPER), "--t-end", "60", "--dt", "0.001", "--out", str(out),
                      "--rrd", str(rrd), "--no-kbm"])
     deadline = time.monotonic() + 60
     while not list(tmp_path.glob(".*")) and time.monotonic() < deadline:
