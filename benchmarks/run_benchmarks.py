@@ -5,8 +5,9 @@
 Sections (each a top-level key of the JSON):
 
 - ``machine``: CPU, cores, library versions, thread settings, load average before and after.
-- ``jit``: Numba compile time of the batch kernel (fresh cache directory, first call) and the
-  time to load it from the on-disk cache, each in a fresh interpreter.
+- ``jit``: Numba compile times of the batch kernel, the KBM map loops and the screening loop
+  (fresh cache directory) and the times to load them from the on-disk cache, each in a
+  fresh interpreter.
 - ``baseline``: one full-equation trajectory, tau in [0, 1000] (dtau 0.1) of the paper case,
   ``scipy.integrate.solve_ivp(dualspin.model.eom.rhs, method="DOP853", rtol=1e-10, atol=1e-12)``,
   i.e. :func:`dualspin.model.integrate.integrate_state`; plus a few random cases.
@@ -145,30 +146,45 @@ def machine() -> dict:
 
 
 JIT_PROBE = """
-import time
+import json, time
 t0 = time.perf_counter()
 import numpy as np
+from dualspin.kbm import VARIANTS
+from dualspin.kbm.kernel import compiled_loop
+from dualspin.kbm.screen import screen
 from dualspin.model.batch import solve_batch
-t1 = time.perf_counter()
+from dualspin.model.parameters import load_case
+from dualspin.model.scaling import barred, barred_initial
+out = {"import_s": time.perf_counter() - t0}
+t = time.perf_counter()
 solve_batch(np.array([[600.0, 1000.0, 200.0, 523.0, 26.5, 21.2, 21.2, 0.0, 0.0]]),
             np.array([[0.1, 0.0, 0.15, 50.0, 0.1, 0.0]]), np.array([0.0, 1.0]))
-t2 = time.perf_counter()
-print(t1 - t0, t2 - t1)
+out["first_call_s"] = time.perf_counter() - t
+t = time.perf_counter()
+for v in VARIANTS:
+    compiled_loop(v)
+out["kbm_map_loops_s"] = time.perf_counter() - t
+case = load_case("config/cases/paper_eq63.yaml")
+t = time.perf_counter()
+screen(barred(case).__dict__, barred_initial(case), "improved")
+out["screen_loop_s"] = time.perf_counter() - t
+print(json.dumps(out))
 """
 
 
 def jit(cold: bool) -> dict:
-    """First-call times in fresh interpreters: with an empty cache directory (the JIT
-    compile), then with that cache (loading from disk); ``cold=False`` only the latter, with
-    the project's own cache (src/dualspin/__pycache__)."""
+    """Compile and load times of the numba kernels in fresh interpreters: with an empty cache
+    directory (the JIT compile), then with that cache (loading from disk); ``cold=False``
+    only the latter, with the project's own cache (``__pycache__`` beside the sources).
+    ``first_call_s`` is the batch integrator's first call, ``kbm_map_loops_s`` the map loops
+    of the three variants, ``screen_loop_s`` the screening loop of ``improved``."""
     out = {}
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache) if cold else dict(os.environ)
         for label in ("compile", "cached") if cold else ("cached",):
             res = subprocess.run([sys.executable, "-c", JIT_PROBE], env=env, check=True,
-                                 capture_output=True, text=True)
-            imp, first = (float(v) for v in res.stdout.split())
-            out[label] = {"import_s": imp, "first_call_s": first}
+                                 capture_output=True, text=True, cwd=ROOT)
+            out[label] = json.loads(res.stdout)
     return out
 
 
@@ -581,7 +597,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="results/bench/bench.json")
     ap.add_argument("--quick", action="store_true", help="smoke run (~30 s): small sizes")
     ap.add_argument("--kbm-variant", default=None, help="KBM variant (default: figures.variant)")
-    ap.add_argument("--only", choices=("kbm", "snakemake", "robust"), default=None,
+    ap.add_argument("--only", choices=("jit", "kbm", "snakemake", "robust"), default=None,
                     help="re-measure one section and update it in an existing --out file")
     args = ap.parse_args(argv)
     cfg = config()
@@ -594,6 +610,7 @@ def main(argv=None) -> int:
         bench = json.loads(out.read_text(encoding="utf-8"))
         bench[args.only] = (kbm_section(*kbm_args) if args.only == "kbm" else
                             robust_design.section(args.quick) if args.only == "robust" else
+                            jit(cold=True) if args.only == "jit" else
                             snakemake_section())
         bench[args.only]["machine"] = {**machine(), "load_average_end": list(os.getloadavg())}
     else:

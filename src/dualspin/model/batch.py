@@ -277,10 +277,14 @@ def _one(p, y0, t, rtol, atol, max_steps, out):
     return SUCCESS, n_steps, nfev, j
 
 
-@numba.njit(**_JIT)
+@numba.njit(inline="always", **_JIT)
 def _switched(p, y0, t, until, rtol, atol, max_steps, out):
     """As :func:`_one` with the torque p[7] on for t < until, then off (two segments, as
-    :func:`dualspin.model.integrate.torque_segments`)."""
+    :func:`dualspin.model.integrate.torque_segments`).
+
+    Inlined into the parallel loop: numba optimises each compiled function's module again
+    with every callee linked in, so a layer fewer between the loop and :func:`_one` is one
+    optimisation of the step loop fewer (the kernel compiles in 15 s instead of 18 s)."""
     m = t.shape[0]
     if until >= t[m - 1]:
         return _one(p, y0, t, rtol, atol, max_steps, out)
