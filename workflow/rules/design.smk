@@ -15,10 +15,11 @@ rule design:
         "logs/design/{case}.log",
     benchmark:
         "logs/benchmarks/design/{case}.tsv"
-    priority: 1  # long and on 2 threads: started early, not last
+    priority: 1  # long (~30 s on one core): started early, not last
     conda:
         "../envs/pipeline.yaml"
-    threads: 2
+    # one: on two it takes as long, with 50 s of CPU instead of 29 (the BLAS threads spin)
+    threads: 1
     resources:
         mem_mb=2000,
         runtime=15,

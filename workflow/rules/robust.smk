@@ -14,6 +14,7 @@ rule robust_jit:
         "logs/robust/jit.log",
     benchmark:
         "logs/benchmarks/robust/jit.tsv"
+    priority: 1  # the head of the longest chain (searches, confirmations, designs)
     conda:
         "../envs/pipeline.yaml"
     threads: 1

@@ -11,6 +11,7 @@ rule kbm_jit:
         "logs/kbm_jit.log",
     benchmark:
         "logs/benchmarks/kbm_jit.tsv"
+    priority: 1  # the head of the map's chain (chunks, gather, Figs 3-4, claims, report)
     conda:
         "../envs/pipeline.yaml"
     threads: 1
