@@ -56,3 +56,23 @@ def test_every_rule_declares_threads_memory_and_runtime():
     assert undeclared_resources(text) == []
     without = text.replace("        runtime=5,\n", "", 1)
     assert len(undeclared_resources(without)) == 1
+
+
+def rules_hashing_another_script(smk_text: str) -> list[str]:
+    """Rules whose ``code`` param is not the digest of the script they run
+    (``code=code_digest("<script>", ...)``, as workflow/rules/common.smk defines it)."""
+    wrong = []
+    for block in re.split(r"(?m)^(?=rule )", smk_text)[1:]:
+        name = block.split(":", 1)[0].removeprefix("rule ")
+        script = re.search(r'(?m)^    script:\n        "\.\./scripts/([^"]+)"', block)
+        code = re.search(r'(?m)^        code=code_digest\("([^"]+)"', block)
+        if script and not (code and code.group(1) == script.group(1)):
+            wrong.append(name)
+    return wrong
+
+
+def test_every_rule_hashes_the_code_of_its_own_script():
+    text = "".join(p.read_text() for p in sorted((REPO / "workflow/rules").glob("*.smk")))
+    assert rules_hashing_another_script(text) == []
+    swapped = text.replace('code=code_digest("report.py")', 'code=code_digest("claims.py")')
+    assert rules_hashing_another_script(swapped) == ["report"]

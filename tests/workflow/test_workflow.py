@@ -148,6 +148,17 @@ def test_library_edit_reruns_dependents(run):
     assert "Nothing to be done" in smk(run, "-n").stdout
 
 
+def test_library_edit_reruns_only_the_rules_whose_scripts_reach_it(run):
+    """The robust design tool's module is imported by the robust rules' scripts and the design
+    rule's, not by the map's, the validation's or the derivation's: editing it plans those
+    rules and what reads their outputs, and none of the others."""
+    with _edited(run / "src/dualspin/analysis/robust.py", lambda src: src + "\n# edited\n"):
+        jobs = _planned_jobs(smk(run, "-n", "--quiet", "rules").stdout)
+    assert {"robust_search", "robust_confirm", "robust_design", "design"} <= set(jobs)
+    assert not {"sweep_chunk", "numerical_map_chunk", "integrator_study", "peer_case",
+                "derive_eom", "comparison"} & set(jobs)
+
+
 def _planned_jobs(stdout: str) -> dict[str, int]:
     """Job counts per rule from the stats table of ``snakemake -n --quiet rules``."""
     jobs = {}

@@ -1,6 +1,8 @@
 # Config validation and helpers shared by all rule files (no rules here).
+import functools
 import hashlib
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -129,50 +131,119 @@ _check_cases()
 
 
 LIBRARY = Path(workflow.basedir, "src/dualspin")
+SCRIPTS = Path(workflow.basedir, "workflow/scripts")
 FIGURES = LIBRARY / "output/figures"
 
 
+@functools.cache
+def _module_file(name):
+    """The source file of module ``name`` (dualspin.* or a rule script's helper), or None."""
+    parts = name.split(".")
+    if parts[0] == "dualspin":
+        base = LIBRARY.parent.joinpath(*parts)
+        for path in (base.with_suffix(".py"), base / "__init__.py"):
+            if path.is_file():
+                return path
+    elif len(parts) == 1 and (SCRIPTS / f"{name}.py").is_file():
+        return SCRIPTS / f"{name}.py"
+    return None
+
+
+_FROM = re.compile(r"^[ \t]*from[ \t]+([\w.]+)[ \t]+import[ \t]+(\([^)]*\)|[^\n]*)", re.M)
+_IMPORT = re.compile(r"^[ \t]*import[ \t]+([^\n]*)", re.M)
+_NAMED = re.compile(r"[\"'](dualspin(?:\.\w+)+)[\"']")
+
+
+@functools.cache
+def _imported(path):
+    """The modules ``path`` may import, read from its text: every import line at any
+    indentation (so also the imports inside functions, and those in docstring examples: a
+    superset), each name imported from a package (it may be a submodule), strings that name a
+    dualspin module (``importlib.import_module``), and the packages above each of them
+    (importing a.b runs a/__init__.py)."""
+    text = path.read_text(encoding="utf-8")
+    names = set(_NAMED.findall(text))
+    for module, imported in _FROM.findall(text):
+        names.add(module)
+        for item in imported.strip("()").replace("\n", " ").split(","):
+            if item.split():
+                names.add(f"{module}.{item.split()[0]}")
+    for imported in _IMPORT.findall(text):
+        names |= {item.split()[0] for item in imported.split(",") if item.split()}
+    parts = [n.split(".") for n in names]
+    return frozenset(".".join(p[:k]) for p in parts for k in range(1, len(p) + 1))
+
+
+@functools.cache
 def _figure_modules(name):
     """Module ``name`` of the figures package and the figures modules it imports, transitively."""
-    import ast
-
     todo, seen = [name], set()
     while todo:
         mod = todo.pop()
         if mod in seen:
             continue
-        path = FIGURES / f"{mod}.py"
-        if not path.exists():
+        if not (FIGURES / f"{mod}.py").exists():
             raise ValueError(f"dualspin.output.figures has no module {mod!r}")
         seen.add(mod)
-        for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.ImportFrom) and node.module:
-                if node.module.startswith("dualspin.output.figures."):
-                    todo.append(node.module.rsplit(".", 1)[1])
-                elif node.module == "dualspin.output.figures":
-                    todo += [a.name for a in node.names]
-    return sorted(seen)
+        for full in _imported(FIGURES / f"{mod}.py"):
+            parts = full.split(".")
+            if parts[:3] == ["dualspin", "output", "figures"] and len(parts) == 4:
+                todo.append(parts[3])
+    return tuple(sorted(seen))
 
 
-def code_digest(*figures):
-    """Hash of the library code a job runs: in params, so library edits re-run that job.
+@functools.cache
+def code_sources(script, *figures):
+    """The source files a rule's job runs: its script in workflow/scripts and every module it
+    may import from the package and the scripts' helpers, transitively (:func:`_imported`).
 
-    Every module counts except those of the figures package, of which a job counts the
-    modules it draws with (``figures``: names in dualspin.output.figures) and what they
-    import from the package (:func:`_figure_modules`). Editing one figure module re-runs
-    only the rules that draw with it; editing the shared style re-runs every figure.
+    Of the figures package, only ``figures`` (names of its modules) and the figures modules
+    they import count: a rule that imports the package to draw with one figure does not
+    depend on the others.
     """
+    allowed = {f"dualspin.output.figures.{m}" for f in figures for m in _figure_modules(f)}
+    todo, seen = [SCRIPTS / script], set()
+    while todo:
+        path = todo.pop()
+        if path in seen:
+            continue
+        seen.add(path)
+        for name in _imported(path):
+            if name.startswith("dualspin.output.figures.") and name not in allowed:
+                continue
+            found = _module_file(name)
+            if found is not None:
+                todo.append(found)
+    return tuple(sorted(seen))
+
+
+@functools.cache
+def _file_digest(path):
+    """SHA-256 of a file's path (relative to the workflow) and bytes, once per DAG build."""
+    h = hashlib.sha256(str(path.relative_to(workflow.basedir)).encode())
+    h.update(path.read_bytes())
+    return h.digest()
+
+
+#: the package's data files (templates, styles, schemas): every rule counts them
+DATA_FILES = sorted(
+    p
+    for p in LIBRARY.rglob("*")
+    if p.is_file() and p.suffix not in (".py", ".pyc") and "__pycache__" not in p.parts
+)
+
+
+def code_digest(script, *figures):
+    """Hash of the code a job runs, in its params, so that an edit re-runs exactly the jobs
+    whose script reaches the edited module (:func:`code_sources`), plus the package's data
+    files. Editing one figure module re-runs the rules that draw with it; editing the shared
+    style re-runs every figure."""
     h = hashlib.sha256()
-    for p in sorted(LIBRARY.rglob("*.py")):
-        if FIGURES not in p.parents:
-            h.update(p.read_bytes())
-    h.update((FIGURES / "__init__.py").read_bytes())
-    for mod in sorted({m for f in figures for m in _figure_modules(f)}):
-        h.update((FIGURES / f"{mod}.py").read_bytes())
+    for path in [*code_sources(script, *figures), *DATA_FILES]:
+        h.update(_file_digest(path))
     return h.hexdigest()[:16]
 
 
-PKG_DIGEST = code_digest()
 STYLE = workflow.source_path("../../src/dualspin/output/styles/paper.mplstyle")
 CASE_NAME = Path(config["case"]).stem
 VALIDATION_CASES = {Path(p).stem: p for p in config["validation_cases"]}

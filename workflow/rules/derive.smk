@@ -21,7 +21,7 @@ rule tip_inertia:
     params:
         mass=config["sweep"]["mass"],
         density=config["sweep"]["density"],
-        code=PKG_DIGEST,
+        code=code_digest("tip_inertia.py"),
     script:
         "../scripts/tip_inertia.py"
 
@@ -43,7 +43,7 @@ rule derive_eom:
         runtime=10,
     params:
         t_end=config["derivation"]["printed_eom_t_end"],
-        code=PKG_DIGEST,
+        code=code_digest("derive_eom.py"),
     script:
         "../scripts/derive_eom.py"
 
@@ -63,7 +63,7 @@ rule derive_kbm:
         mem_mb=1500,
         runtime=20,
     params:
-        code=PKG_DIGEST,
+        code=code_digest("derive_kbm.py"),
     script:
         "../scripts/derive_kbm.py"
 
@@ -90,7 +90,7 @@ rule errata:
         mem_mb=500,
         runtime=5,
     params:
-        code=PKG_DIGEST,
+        code=code_digest("errata.py"),
     script:
         "../scripts/errata.py"
 

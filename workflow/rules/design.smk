@@ -29,7 +29,7 @@ rule design:
         shape_model=config["figures"]["shape_model"],
         integrator=config["integrator"],
         connect=config["recording"].get("connect") or None,
-        code=code_digest("design"),
+        code=code_digest("design.py", "design"),
     script:
         "../scripts/design.py"
 

@@ -21,7 +21,7 @@ rule fig3:
         runtime=5,
     params:
         figures=config["figures"],
-        code=code_digest("fig3"),
+        code=code_digest("figure.py", "fig3"),
     script:
         "../scripts/figure.py"
 
@@ -47,7 +47,7 @@ rule fig4:
         runtime=5,
     params:
         figures=config["figures"],
-        code=code_digest("fig4"),
+        code=code_digest("figure.py", "fig4"),
     script:
         "../scripts/figure.py"
 
@@ -76,7 +76,7 @@ rule fig5_8:
         runtime=5,
     params:
         figures=config["figures"],
-        code=code_digest("fig5_8"),
+        code=code_digest("figure.py", "fig5_8"),
     script:
         "../scripts/figure.py"
 
@@ -105,7 +105,7 @@ rule fig_validity:
         runtime=5,
     params:
         figures=config["figures"],
-        code=code_digest("validity"),
+        code=code_digest("figure.py", "validity"),
     script:
         "../scripts/figure.py"
 
@@ -133,7 +133,7 @@ rule fig_epsilon:
         runtime=5,
     params:
         figures=config["figures"],
-        code=code_digest("epsilon"),
+        code=code_digest("figure.py", "epsilon"),
     script:
         "../scripts/figure.py"
 
@@ -162,7 +162,7 @@ rule fig_pointing:
         runtime=5,
     params:
         figures=config["figures"],
-        code=code_digest("pointing"),
+        code=code_digest("figure.py", "pointing"),
     script:
         "../scripts/figure.py"
 

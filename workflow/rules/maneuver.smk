@@ -20,7 +20,7 @@ rule maneuver_spin_up:
         runtime=15,
     params:
         maneuver=config["maneuver"],
-        code=PKG_DIGEST,
+        code=code_digest("maneuver.py"),
     script:
         "../scripts/maneuver.py"
 
@@ -42,7 +42,7 @@ rule maneuver_energy_sink:
         runtime=15,
     params:
         maneuver=config["maneuver"],
-        code=PKG_DIGEST,
+        code=code_digest("maneuver.py"),
     script:
         "../scripts/maneuver.py"
 
@@ -64,7 +64,7 @@ rule maneuver_resonance:
         runtime=15,
     params:
         maneuver=config["maneuver"],
-        code=PKG_DIGEST,
+        code=code_digest("maneuver.py"),
     script:
         "../scripts/maneuver.py"
 
@@ -87,7 +87,7 @@ rule maneuver_claims:
         runtime=5,
     params:
         maneuver=config["maneuver"],
-        code=PKG_DIGEST,
+        code=code_digest("maneuver.py"),
     script:
         "../scripts/maneuver.py"
 
@@ -121,7 +121,7 @@ rule fig_maneuver:
         mem_mb=1000,
         runtime=5,
     params:
-        code=code_digest("maneuver"),
+        code=code_digest("figure_maneuver.py", "maneuver"),
     script:
         "../scripts/figure_maneuver.py"
 
@@ -143,7 +143,7 @@ rule record_maneuver:
         runtime=5,
     params:
         max_points=config["maneuver"]["recording_points"],
-        code=PKG_DIGEST,
+        code=code_digest("record_maneuver.py"),
     script:
         "../scripts/record_maneuver.py"
 

@@ -34,7 +34,7 @@ rule peer_case:
     params:
         peer={k: PEER[k] for k in ("t_end", "sample", "method", "ladder", "target")},
         integrator=config["integrator"],
-        code=PKG_DIGEST,
+        code=code_digest("peer_case.py"),
     script:
         "../scripts/peer_case.py"
 
@@ -61,7 +61,7 @@ rule fig_peer:
         mem_mb=500,
         runtime=5,
     params:
-        code=code_digest("peer"),
+        code=code_digest("peer_figure.py", "peer"),
     script:
         "../scripts/peer_figure.py"
 

@@ -20,7 +20,7 @@ rule nutation_map:
         sweep=config["sweep"],
         model=config["figures"]["shape_model"],
         pointing=config["pointing"],
-        code=PKG_DIGEST,
+        code=code_digest("nutation_map.py"),
     script:
         "../scripts/nutation_map.py"
 
@@ -41,7 +41,7 @@ rule pointing_design_point:
         runtime=5,
     params:
         figures=config["figures"],
-        code=PKG_DIGEST,
+        code=code_digest("pointing_design_point.py"),
     script:
         "../scripts/pointing_design_point.py"
 

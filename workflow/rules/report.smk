@@ -22,7 +22,7 @@ rule claims:
         runtime=5,
     params:
         config=REPORT_CONFIG,
-        code=PKG_DIGEST,
+        code=code_digest("claims.py"),
     script:
         "../scripts/claims.py"
 
@@ -49,7 +49,7 @@ rule fig_claims:
         runtime=5,
     params:
         figures=config["figures"],
-        code=code_digest("claims"),
+        code=code_digest("figure.py", "claims"),
     script:
         "../scripts/figure.py"
 
@@ -99,7 +99,7 @@ rule report:
         runtime=5,
     params:
         config=REPORT_CONFIG,
-        code=PKG_DIGEST,
+        code=code_digest("report.py"),
     script:
         "../scripts/report.py"
 

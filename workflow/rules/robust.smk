@@ -22,7 +22,7 @@ rule robust_jit:
         mem_mb=500,
         runtime=10,
     params:
-        code=PKG_DIGEST,
+        code=code_digest("robust_jit.py"),
     script:
         "../scripts/robust_jit.py"
 
@@ -46,7 +46,7 @@ rule robust_search:
         runtime=10,
     params:
         confirm_samples=ROBUST["confirm_samples"],
-        code=PKG_DIGEST,
+        code=code_digest("robust_search.py"),
     script:
         "../scripts/robust_search.py"
 
@@ -71,7 +71,7 @@ rule robust_confirm:
     params:
         confirm_samples=ROBUST["confirm_samples"],
         integrator=config["integrator"],
-        code=PKG_DIGEST,
+        code=code_digest("robust_confirm.py"),
     script:
         "../scripts/robust_confirm.py"
 
@@ -111,7 +111,7 @@ rule robust_design:
         confirm_samples=ROBUST["confirm_samples"],
         integrator=config["integrator"],
         connect=config["recording"].get("connect") or None,
-        code=code_digest("design_spec"),
+        code=code_digest("robust_design.py", "design_spec"),
     script:
         "../scripts/robust_design.py"
 

@@ -21,7 +21,7 @@ rule record_case:
         stride=RECORDING_STRIDE,
         integrator=config["integrator"],
         connect=config["recording"].get("connect") or None,
-        code=PKG_DIGEST,
+        code=code_digest("record_case.py"),
     script:
         "../scripts/record_case.py"
 
@@ -47,7 +47,7 @@ rule record_map_point:
         sweep=config["sweep"],
         numerical_map=config["numerical_map"],
         integrator=config["integrator"],
-        code=PKG_DIGEST,
+        code=code_digest("record_map_point.py"),
     script:
         "../scripts/record_map_point.py"
 

@@ -20,7 +20,7 @@ rule kbm_jit:
         runtime=10,
     params:
         sweep=config["sweep"],
-        code=PKG_DIGEST,
+        code=code_digest("kbm_jit.py"),
     script:
         "../scripts/kbm_jit.py"
 
@@ -43,7 +43,7 @@ rule sweep_chunk:
         runtime=5,
     params:
         sweep=config["sweep"],
-        code=PKG_DIGEST,
+        code=code_digest("sweep_chunk.py"),
     script:
         "../scripts/sweep_chunk.py"
 
@@ -63,6 +63,8 @@ rule sweep_gather:
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        code=code_digest("sweep_gather.py"),
     script:
         "../scripts/sweep_gather.py"
 
@@ -90,7 +92,7 @@ rule sweep_cut:
         runtime=5,
     params:
         sweep=config["sweep"],
-        code=PKG_DIGEST,
+        code=code_digest("sweep_cut.py"),
     script:
         "../scripts/sweep_cut.py"
 
@@ -115,7 +117,7 @@ rule numerical_map_chunk:
         sweep=config["sweep"],
         numerical_map=config["numerical_map"],
         integrator=config["integrator"],
-        code=PKG_DIGEST,
+        code=code_digest("numerical_map_chunk.py"),
     script:
         "../scripts/numerical_map_chunk.py"
 
@@ -133,6 +135,8 @@ rule numerical_map_gather:
     resources:
         mem_mb=500,
         runtime=5,
+    params:
+        code=code_digest("sweep_gather.py"),
     script:
         "../scripts/sweep_gather.py"
 
@@ -153,7 +157,7 @@ rule validity_summary:
     params:
         shape_model=config["numerical_map"]["shape_model"],
         trust=config["numerical_map"]["trust"],
-        code=PKG_DIGEST,
+        code=code_digest("validity_summary.py"),
     script:
         "../scripts/validity_summary.py"
 

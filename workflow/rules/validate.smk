@@ -20,7 +20,7 @@ rule batch_jit:
         mem_mb=500,
         runtime=10,
     params:
-        code=PKG_DIGEST,
+        code=code_digest("batch_jit.py"),
     script:
         "../scripts/batch_jit.py"
 
@@ -47,7 +47,7 @@ rule validate_integrators:
     params:
         validation=config["validation"],
         integrator=config["integrator"],
-        code=PKG_DIGEST,
+        code=code_digest("validate_integrators.py"),
     script:
         "../scripts/validate_integrators.py"
 
@@ -78,7 +78,7 @@ rule integrator_study:
     params:
         validation=config["validation"],
         integrator=config["integrator"],
-        code=PKG_DIGEST,
+        code=code_digest("integrator_study.py"),
     script:
         "../scripts/integrator_study.py"
 
@@ -106,7 +106,7 @@ rule comparison:
         dtau=config["paper_case"]["dtau"],
         integrator=config["integrator"],
         boresight=config["pointing"]["boresight"],
-        code=PKG_DIGEST,
+        code=code_digest("comparison.py"),
     script:
         "../scripts/comparison.py"
 
@@ -139,7 +139,7 @@ rule fit_metrics:
         mem_mb=500,
         runtime=5,
     params:
-        code=PKG_DIGEST,
+        code=code_digest("fit_metrics.py"),
     script:
         "../scripts/fit_metrics.py"
 
@@ -168,7 +168,7 @@ rule epsilon_study:
     params:
         study=config["epsilon_study"],
         integrator=config["integrator"],
-        code=PKG_DIGEST,
+        code=code_digest("epsilon_study.py"),
     script:
         "../scripts/epsilon_study.py"
 
