@@ -47,7 +47,7 @@ def source_digest(*modules) -> str:
     """SHA-256 of the source files of ``modules``: a compiled loop's closure constant.
 
     numba's disk cache keys a function by its own bytecode and its closure variables, not by
-    the functions it inlines (:func:`coefficients`, :mod:`dualspin.kbm.generated`). A loop
+    the functions it inlines (:func:`coefficients_of`, :mod:`dualspin.kbm.generated`). A loop
     that holds the digest of those sources in its closure is compiled again when one of them
     changes, instead of loading a stale loop from the cache.
     """
